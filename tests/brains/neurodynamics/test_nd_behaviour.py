@@ -99,6 +99,39 @@ def test_face_nodes_select_the_face_turned_to_the_arm() -> None:
     assert follow_square_angle(None, np.radians(100.0)) == pytest.approx(np.radians(10.0))
 
 
+def _face_sim() -> Simulator:
+    arch = Architecture("faces")
+    arch.add(Boost("square_drive", 3.0))
+    for shape in ("square", "circle", "oblong"):
+        arch.add(Node(f"shape/{shape}", h=-1.5))
+    arch.connect("square_drive", "shape/square")
+    add_grasp_decision(arch)
+    sim = Simulator(arch, dt=DT)
+    sim.set_input("grasp/tall_input", 2.0)
+    return sim
+
+
+def _face_winners(sim: Simulator, angle_deg: float, k: np.ndarray, seconds: float) -> list[int]:
+    for i, v in enumerate(face_inputs(np.radians(angle_deg), k)):
+        sim.set_input(f"grasp/face{i}_input", float(v))
+    for _ in range(int(seconds / DT)):
+        sim.step()
+    return [i for i in range(4) if float(sim.output(f"grasp/face{i}")) > 0.5]
+
+
+def test_face_choice_keeps_through_jitter_and_follows_a_45_degree_turn() -> None:
+    k = np.array([np.cos(np.radians(55.0)), np.sin(np.radians(55.0)), 0.0])  # wrist → object
+    sim = _face_sim()
+    first = _face_winners(sim, 0.0, k, 2.0)
+    assert first == [3]  # the face whose inward normal is 35° from k (the other one is 55° off)
+    # Estimation jitter of ±15° never flips the choice (hysteresis) ...
+    for angle in (10.0, -8.0, 15.0):
+        assert _face_winners(sim, angle, k, 0.5) == [3]
+    # ... but once the cuboid is turned 45°, face 3 is 80° off k and face 2 is 10° off:
+    # the decision moves to face 2 (§3.4.3: the grasp follows the rotated object).
+    assert _face_winners(sim, 45.0, k, 1.0) == [2]
+
+
 def test_targets_of_eq_11_to_13_for_a_side_grasp() -> None:
     est = ObjectEstimate(np.array([0.7, 0.1]), 0.0, 0.25, 0.75)
     origin = np.array([0.0, 0.0, 1.05])

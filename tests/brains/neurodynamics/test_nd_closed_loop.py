@@ -56,5 +56,5 @@ def test_an_empty_table_is_reported_as_a_perception_failure() -> None:
     result = run_trial(world, brain, "target", protocol=Protocol(time_limit=6.0))
     brain.close()
     assert result.failure is FailureKind.PERCEPTION
-    assert "cued colour" in result.events[-1].detail["detail"]
+    assert "no object matching the cue (hue 0.64)" in result.events[-1].detail["detail"]
     assert result.sim_time == pytest.approx(3.5, abs=0.2)

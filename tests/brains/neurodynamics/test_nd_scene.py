@@ -85,3 +85,29 @@ def test_an_absent_cue_colour_leaves_attention_empty(three_object_maps, grid) ->
     for _ in range(int(2.0 / DT)):
         _step(sim, inputs)
     assert _attended(sim) is None
+
+
+def test_a_spatial_cue_selects_the_object_at_that_place_among_same_coloured_ones(three_object_maps, grid) -> None:
+    _, maps = three_object_maps  # three objects, all with blue tops: colour cannot tell them apart
+    for name, _, xy, _ in THREE_OBJECTS:
+        sim, inputs = _scene_sim(grid, maps)
+        inputs.cue_xy = (xy[0] + 0.02, xy[1] - 0.02)  # pointed at roughly, 3 cm off
+        inputs.set_maps(maps)
+        sim.set_input("scene/cue_task", 2.5)
+        for _ in range(int(2.0 / DT)):
+            _step(sim, inputs)
+        cell = _attended(sim)
+        assert cell is not None and _nearest(cell, grid, THREE_OBJECTS) == name
+
+
+def test_a_spatial_cue_on_an_empty_place_leaves_attention_empty(three_object_maps, grid) -> None:
+    _, maps = three_object_maps
+    sim, inputs = _scene_sim(grid, maps)
+    far = max(((x, y) for x in np.linspace(0.45, 0.9, 10) for y in np.linspace(-0.25, 0.25, 10)),
+              key=lambda p: min(np.hypot(p[0] - o[2][0], p[1] - o[2][1]) for o in THREE_OBJECTS))
+    inputs.cue_xy = far
+    inputs.set_maps(maps)
+    sim.set_input("scene/cue_task", 2.5)
+    for _ in range(int(2.0 / DT)):
+        _step(sim, inputs)
+    assert _attended(sim) is None

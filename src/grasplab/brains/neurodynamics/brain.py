@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import mujoco
 import numpy as np
 from threadpoolctl import threadpool_limits
 
@@ -48,11 +49,15 @@ from grasplab.brains.neurodynamics.shape_pose import ShapePoseLoop, add_shape_po
 from grasplab.brains.neurodynamics.templates import PATCH_SIZE, SHAPES
 from grasplab.control.ik import ArmIK
 from grasplab.dft import Architecture, Recorder, Simulator
-from grasplab.errors import PerceptionError
+from grasplab.errors import ConfigError, PerceptionError
 from grasplab.tasks.result import FailureKind
 from grasplab.tasks.trial import BrainStatus, TrialContext
+from grasplab.world.builder import ROBOT_PREFIX
 from grasplab.world.cameras import RGBDCamera
 
+SHOULDER_BODY = "link2"  # A2's axis: the shoulder, fixed while the trunk is
+OCCLUSION_MARGIN = 0.02  # m around the patch window where robot pixels count as hiding it
+OCCLUSION_PIXELS = 20  # robot pixels over the window that make it "hidden" (noise-free sim)
 BLUE_HUE = 0.64  # the blue top surfaces (Fig. 9), HSV hue of rgb (0.1, 0.2, 0.9)
 TRACE_NAMES = ["scene/explore", "scene/cue", "scene/memory_cos", "scene/attention_peak", "shape/estimate",
                *[f"shape/{s}" for s in SHAPES], "shape/inhibitor", "shape/rotation", "shape/scale",
@@ -66,7 +71,8 @@ class NeuralDynamicsConfig:
     period: float = 0.02  # s, field Euler step and motor step (τ = 0.1 s, §2.1: dt/τ = 0.2)
     perception_rate: float = 10.0  # Hz (Kinect at 30 Hz; every third frame)
     cue_time: float = 1.5  # s of exploration before the blue cue (§3.1)
-    cue_hue: float = BLUE_HUE
+    cue_hue: float | None = BLUE_HUE  # colour cue (§3.1); None for a spatial cue alone
+    cue_xy: tuple[float, float] | None = None  # spatial cue: table place (world m) of the object meant
     cue_timeout: float = 6.0  # s with the cue on and nothing attended → perception failure
     converge_timeout: float = 8.0  # s from the cue to "ready" before giving up (§4)
     lost_time: float = 0.6  # s without an attention peak before the target counts as removed
@@ -79,6 +85,14 @@ class NeuralDynamicsConfig:
     record: bool = False
     movement: MovementParameters = field(default_factory=MovementParameters)
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.cue_hue is None and self.cue_xy is None:
+            raise ConfigError("neurodynamics brain: give a colour cue (cue_hue), a spatial cue (cue_xy) or both")
+        if self.cue_hue is not None and not (np.isfinite(self.cue_hue) and 0.0 <= self.cue_hue <= 1.0):
+            raise ConfigError(f"neurodynamics brain: cue_hue must be an HSV hue in 0–1, got {self.cue_hue!r}")
+        if self.cue_xy is not None and (len(self.cue_xy) != 2 or not np.all(np.isfinite(self.cue_xy))):
+            raise ConfigError(f"neurodynamics brain: cue_xy must be a finite (x, y) in m, got {self.cue_xy!r}")
 
 
 def build_architecture(grid: TableGrid) -> Architecture:
@@ -114,12 +128,19 @@ class NeuralDynamicsBrain:
         if self.camera is not None:
             self.camera.close()
         self.camera = RGBDCamera(w.model, w.data, CAMERA, shadows=False)
+        self.robot_bodies = np.array([b for b in range(w.model.nbody)
+                                      if (mujoco.mj_id2name(w.model, mujoco.mjtObj.mjOBJ_BODY, b) or "")
+                                      .startswith(ROBOT_PREFIX)], dtype=np.int32)
         placement = w.scene.robot
         self.ik = ArmIK(w.robot.robot, np.array(placement.position), placement.yaw_deg,
                         np.radians(placement.trunk_deg))
         self.arm = ArmDynamics(self.ik, w.robot.arm_qpos(w.data), w.robot.home_qpos, c.movement)
         self.rest_pose = self.ik.forward(self.arm.q)
-        self.rest_wrist = self.arm.wrist()[0]  # origin of k for grasp directions (grasp_decision)
+        self.rest_wrist = self.arm.wrist()[0]  # origin of k for the cylinder (grasp_decision)
+        shoulder = mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_BODY, ROBOT_PREFIX + SHOULDER_BODY)
+        if shoulder < 0:
+            raise ConfigError(f"neurodynamics brain: robot {w.robot.robot.name!r} has no body {SHOULDER_BODY!r}")
+        self.shoulder = w.data.xpos[shoulder].copy()  # origin of k for the face nodes
         self.maps: TableMaps | None = None
         self.next_frame = 0.0
         self.bad_frames_since: float | None = None
@@ -141,6 +162,7 @@ class NeuralDynamicsBrain:
         self.snapshots: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []  # Fig. 6 images
         self.closing = False
         self.square_angle: float | None = None
+        self.patch_centre: np.ndarray | None = None
 
     def close(self) -> None:
         if self.camera is not None:
@@ -177,7 +199,8 @@ class NeuralDynamicsBrain:
     def _perceive(self, ctx: TrialContext) -> BrainStatus | None:
         assert self.camera is not None
         try:
-            self.maps = self.perception.maps(self.camera.capture())
+            frame = self.camera.capture(segmentation=True)
+            self.maps = self.perception.maps(frame, np.isin(frame.segmentation, self.robot_bodies))
             self.bad_frames_since = None
         except PerceptionError as exc:
             self.bad_frames_since = self.bad_frames_since if self.bad_frames_since is not None else ctx.time
@@ -186,6 +209,12 @@ class NeuralDynamicsBrain:
             return None
         self.scene_inputs.set_maps(self.maps)
         return None
+
+    def _cue_text(self) -> str:
+        c = self.config
+        parts = ([f"hue {c.cue_hue}"] if c.cue_hue is not None else []) + \
+            ([f"place ({c.cue_xy[0]:.2f}, {c.cue_xy[1]:.2f}) m"] if c.cue_xy is not None else [])
+        return ", ".join(parts)
 
     def _out(self, name: str) -> float:
         return float(self.sim.output(name))
@@ -199,10 +228,11 @@ class NeuralDynamicsBrain:
             self.cue_on_at = ctx.time
             self.cues += 1
             self.scene_inputs.cue_hue = c.cue_hue
+            self.scene_inputs.cue_xy = c.cue_xy
             if self.maps is not None:
                 self.scene_inputs.set_maps(self.maps)
             self.sim.set_input("scene/cue_task", 2.5)
-            ctx.event("cue", hue=c.cue_hue)
+            ctx.event("cue", hue=c.cue_hue, xy=list(c.cue_xy) if c.cue_xy is not None else None)
         # The cue's onset resets attention by a short burst of inhibition (§3.1).
         burst = self.cue_on_at is not None and ctx.time - self.cue_on_at < 0.2
         self.sim.set_input("scene/cue_reset", 1.0 if burst else 0.0)
@@ -231,10 +261,15 @@ class NeuralDynamicsBrain:
         sim.set_input("scene/colour_input", si.colour())
         sim.set_input("scene/height_input", si.height(sim.output("scene/attention")))
         centre = self._attention_centre()
-        self.patch_centre = centre
-        if centre is not None and self.maps is not None:
+        if self.patch_centre is not None and self._robot_over(self.patch_centre):
+            # The hand hides part of the attended top: keep the patch (and centre) last
+            # seen whole rather than classify a top with a bite out of it.
+            pass
+        elif centre is not None and self.maps is not None:
+            self.patch_centre = centre
             self.shape_loop.set_patch(top_patch(self.maps, centre, PATCH_SIZE, si.cue_hue))
         else:
+            self.patch_centre = centre
             self.shape_loop.set_patch(np.zeros((PATCH_SIZE, PATCH_SIZE), np.float32))
         shape_out = np.array([self._out(f"shape/{s}") for s in SHAPES])
         for name, value in self.shape_loop.inputs(shape_out, sim.output("shape/translation"),
@@ -250,7 +285,7 @@ class NeuralDynamicsBrain:
         sim.set_input("grasp/low_input", 2.0 if height is not None and not tall else 0.0)
         # Face nodes and behaviour evidence need the current estimate and arm state.
         if self.estimate is not None:
-            k = np.array([*self.estimate.xy, 0.0]) - self.rest_wrist
+            k = np.array([*self.estimate.xy, 0.0]) - self.shoulder  # see grasp_decision
             for i, v in enumerate(face_inputs(self.square_angle, k)):
                 sim.set_input(f"grasp/face{i}_input", float(v))
         hand = ctx.hand
@@ -264,6 +299,14 @@ class NeuralDynamicsBrain:
         lifted = (self.grasp_z is not None and self._on("lift/intention")
                   and ctx.world.robot.tool_pose(ctx.world.data)[0][2] > self.grasp_z + 0.1)
         sim.set_input("behaviour/lifted_evidence", 1.0 if lifted else 0.0)
+
+    def _robot_over(self, centre: np.ndarray) -> bool:
+        """Whether the robot's own pixels lie over the patch window around `centre`."""
+        if self.maps is None or len(self.maps.robot_points) == 0:
+            return False
+        reach = 0.5 * PATCH_SIZE * PATCH_CELL + OCCLUSION_MARGIN
+        d = np.abs(self.maps.robot_points[:, :2] - centre[None, :])
+        return int(np.count_nonzero((d[:, 0] < reach) & (d[:, 1] < reach))) >= OCCLUSION_PIXELS
 
     def _object_height(self) -> float | None:
         u = self.sim.activation("scene/height")
@@ -329,7 +372,7 @@ class NeuralDynamicsBrain:
             self.attention_lost_since = t
         ready_seen = self.states.get("behaviour/ready", False) or self._on("approach/intention")
         if not ready_seen and t - self.cue_on_at > c.cue_timeout and not attended:
-            return ctx.fail(FailureKind.PERCEPTION, f"no object of the cued colour (hue {c.cue_hue}) in view")
+            return ctx.fail(FailureKind.PERCEPTION, f"no object matching the cue ({self._cue_text()}) in view")
         lost = self.attention_lost_since is not None and t - self.attention_lost_since > c.lost_time
         stuck = not ready_seen and t - self.cue_on_at > c.converge_timeout
         if lost or stuck:
@@ -345,6 +388,7 @@ class NeuralDynamicsBrain:
                 self.sim.set_activation(f"{b}/{n}", -1.5)
         self.sim.set_input("scene/cue_task", 0.0)
         self.scene_inputs.cue_hue = None
+        self.scene_inputs.cue_xy = None
         if self.maps is not None:
             self.scene_inputs.set_maps(self.maps)
         self.cue_on_at = None

@@ -4,12 +4,17 @@ Grasp-decision nodes: ``grasp/top`` (the oblong, low object, from above),
 ``grasp/side_cylinder`` and ``grasp/side_square`` (tall objects from the side); each
 needs its shape node and, for side grasps, the "tall" evidence from the height field.
 Four competing face nodes ``grasp/face0..3`` pick the square cuboid's side whose outer
-normal best matches the wrist-to-object direction k (their input is n_i · k̂). k is
-taken from the wrist where it rests before the reach, not from the moving wrist as in
-the paper: with the moving wrist's k the approach point circles the object as the hand
-moves, and on this arm's hollow reach shell (wrist 0.42–0.77 m from the shoulder) that
-loop ran into the stretched-arm singularity; from the resting wrist (beside the
-shoulder, trunk at −45°) the side approach stays inside the shell.
+normal best matches a direction k toward the object (their input is n_i · k̂).
+
+The paper takes k from the moving wrist. Here the cylinder's k comes from the wrist
+where it rests before the reach: with the moving wrist's k the approach point circles
+the object as the hand moves, and on this arm's hollow reach shell (wrist 0.42–0.77 m
+from the shoulder) that loop ran into the stretched-arm singularity. The faces' k comes
+from the shoulder (A2): the resting wrist sits 0.5 m to the right of it, so when a
+cuboid turned by 45° offers two faces at ±45° of the resting wrist's k, that k cannot
+tell them apart and the arm was sent around to the face it cannot reach (the LWR then
+ran into its A2 limit with the elbow stretched); the face that looks at the shoulder is
+the one the arm reaches with its elbow bent.
 
 `grasp_targets` evaluates eq. 11 (approach point) and eq. 12 (grasp point) as sums
 weighted by the decision nodes, the lift point, and the hand orientation.
@@ -33,6 +38,21 @@ TOP_CLEARANCE = 0.105  # m, lowest TCP height above the table: the open fingerti
 SIDE_GRASP_OFFSET = 0.01  # m (eq. 12 d_i): the palm stops short of pushing the object away
 SIDE_HEIGHT = 2.0 / 3.0  # of the object height (§2.4.2)
 LIFT = 0.20  # m above the grasp point (paper: 50 cm above the table; out of this arm's reach)
+# Grasp-type nodes need their shape node *and* the height evidence (−1.5 + 1 + 1 + 0.4
+# > 0) and cannot hold themselves on with the height evidence alone (−1.5 + 1 + 0.4 < 0):
+# when two shape nodes flicker on together and one loses, its grasp type goes off too
+# instead of averaging two approach points in eq. 11. They also inhibit each other, so
+# eq. 11's weights settle on one grasp type.
+TYPE_SELF_EXCITATION = 0.4
+TYPE_INHIBITION = 2.0
+# Face competition (input gain 3 · cos of the angle between −n_i and k): a winning
+# face stays on while its input is > 0 and a rival comes on once its input exceeds
+# 1 + FACE_INHIBITION = 2.5 (within 34° of k), which switches the winner off when that
+# one is more than 60° from k (input < 1.5). So a cuboid turned 45° mid-reach hands the
+# approach to the face that now looks at the arm instead of dragging the hand around
+# to the far side (paper 000 §3.4.3), while small estimation jitter never flips faces.
+FACE_SELF_EXCITATION = 1.0
+FACE_INHIBITION = 1.5
 UP = np.array([0.0, 0.0, 1.0])
 DOWN = -UP
 
@@ -47,18 +67,22 @@ def add_grasp_decision(arch: Architecture) -> None:
     pairs = {"side_cylinder": ("shape/circle", "grasp/tall"), "side_square": ("shape/square", "grasp/tall"),
              "top": ("shape/oblong", "grasp/low")}
     for kind, (shape, height) in pairs.items():
-        arch.add(Node(f"grasp/{kind}", h=-1.5, self_excitation=1.0))
+        arch.add(Node(f"grasp/{kind}", h=-1.5, self_excitation=TYPE_SELF_EXCITATION))
         arch.connect(shape, f"grasp/{kind}", gain=1.0)
         arch.connect(height, f"grasp/{kind}", gain=1.0)
+    for kind in pairs:
+        for other in pairs:
+            if other != kind:
+                arch.connect(f"grasp/{other}", f"grasp/{kind}", gain=-TYPE_INHIBITION)
     for i in range(4):
         arch.add(Boost(f"grasp/face{i}_input", 0.0))
-        arch.add(Node(f"grasp/face{i}", h=-2.0, self_excitation=2.0))
+        arch.add(Node(f"grasp/face{i}", h=-2.0, self_excitation=FACE_SELF_EXCITATION))
         arch.connect(f"grasp/face{i}_input", f"grasp/face{i}")
         arch.connect("grasp/side_square", f"grasp/face{i}", gain=1.0)
     for i in range(4):
         for j in range(4):
             if i != j:
-                arch.connect(f"grasp/face{j}", f"grasp/face{i}", gain=-3.0)
+                arch.connect(f"grasp/face{j}", f"grasp/face{i}", gain=-FACE_INHIBITION)
 
 
 def face_normals(angle: float) -> np.ndarray:

@@ -6,6 +6,12 @@ then gets its height above that plane and its colour (saturation, hue); binning 
 points into the `TableGrid` by their projection on the plane gives, per cell, the
 height and colour of the highest point (what a camera sees from above: the top surface).
 A finer patch of the same maps around the attended location feeds shape classification.
+
+Self-filtering: pixels on the robot's own links (from the camera's segmentation pass,
+the simulated counterpart of rendering the robot model at its measured joint angles,
+as ROS's robot_self_filter does) are left out of the maps, so the hand reaching for an
+object is never taken for part of it; their points are kept apart in
+`TableMaps.robot_points` so the brain knows where its body hides the scene.
 """
 
 from __future__ import annotations
@@ -41,6 +47,7 @@ class TableMaps:
     point_height: np.ndarray  # (n,)
     point_saturation: np.ndarray  # (n,)
     point_hue: np.ndarray  # (n,)
+    robot_points: np.ndarray  # (m, 3) world points of the robot's own pixels (self-filtered out)
 
 
 def rgb_to_hue_saturation(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -87,8 +94,19 @@ class TablePerception:
         self.grid = grid
         self.rng = np.random.default_rng(seed)
 
-    def maps(self, frame: RGBDFrame) -> TableMaps:
-        cloud = depth_to_world_cloud(frame.depth, frame.intrinsics, frame.world_T_camera, rgb=frame.rgb)
+    def maps(self, frame: RGBDFrame, robot_pixels: np.ndarray | None = None) -> TableMaps:
+        """Maps of `frame`; `robot_pixels` (H × W bool) marks the robot's own pixels."""
+        scene_pixels = None
+        robot_points = np.zeros((0, 3))
+        if robot_pixels is not None:
+            if robot_pixels.shape != frame.depth.shape:
+                raise PerceptionError(f"robot pixel mask {robot_pixels.shape} does not match the "
+                                      f"depth image {frame.depth.shape}")
+            scene_pixels = ~robot_pixels
+            robot_points = depth_to_world_cloud(frame.depth, frame.intrinsics, frame.world_T_camera,
+                                                mask=robot_pixels).points
+        cloud = depth_to_world_cloud(frame.depth, frame.intrinsics, frame.world_T_camera, rgb=frame.rgb,
+                                     mask=scene_pixels)
         points = cloud.points
         plane = fit_table_plane(points, self.rng)
         height = points @ plane[:3] + plane[3]
@@ -112,7 +130,7 @@ class TablePerception:
         shape = (g.nx, g.ny)
         return TableMaps(h_map.reshape(shape), s_map.reshape(shape), u_map.reshape(shape),
                          seen.reshape(shape), plane, foot[above], height[above].astype(np.float32),
-                         sat[above], hue[above])
+                         sat[above], hue[above], robot_points)
 
 
 def top_patch(maps: TableMaps, center_xy: np.ndarray, size: int, cue_hue: float | None,

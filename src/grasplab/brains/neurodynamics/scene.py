@@ -61,6 +61,7 @@ class SceneParameters:
     space_height_gain: float = 3.0  # attention cylinder and height slice into the 3-D memory
     query_gain: float = 3.0
     hue_tolerance: float = 0.08  # hue distance that counts as the cued colour
+    spatial_cue_width: float = 0.04  # m, σ of a spatial cue's window (objects here stand ≥ 10 cm apart)
 
 
 def add_scene(arch: Architecture, grid: TableGrid, p: SceneParameters = SceneParameters()) -> None:
@@ -130,6 +131,7 @@ class SceneInputs:
     def __init__(self, grid: TableGrid, p: SceneParameters = SceneParameters()) -> None:
         self.grid, self.p = grid, p
         self.cue_hue: float | None = None
+        self.cue_xy: tuple[float, float] | None = None  # spatial cue, world m on the table
         self._colour = np.zeros((grid.nx, grid.ny), np.float32)
         self._height_bins = np.zeros((grid.nx, grid.ny), np.int64)
         self._object = np.zeros((grid.nx, grid.ny), np.float32)
@@ -142,11 +144,21 @@ class SceneInputs:
             match = hue_match(maps.hue, self.cue_hue, self.p.hue_tolerance)
             # The cue masks the colour path (§3.1): only cued-colour salience drives attention.
             salience = salience * match * (1.0 + self.p.cue_gain / self.p.colour_gain)
+        if self.cue_xy is not None:
+            # A spatial cue ("the object there") weights the salience by a Gaussian
+            # around the cued place, so only an object near it reaches threshold.
+            salience = salience * self._spatial_window(self.cue_xy) * (1.0 + self.p.cue_gain / self.p.colour_gain)
         self._colour = salience
         bins = np.floor(maps.height / self.grid.height_cell).astype(np.int64)
         self._height_bins = np.clip(bins, 0, self.grid.n_height - 1)
         self._height = maps.height
         self._object = (maps.height > MIN_OBJECT_HEIGHT).astype(np.float32)
+
+    def _spatial_window(self, xy: tuple[float, float]) -> np.ndarray:
+        cx, cy = self.grid.to_cell(*xy)
+        ix, iy = np.indices((self.grid.nx, self.grid.ny))
+        sigma = self.p.spatial_cue_width / self.grid.cell
+        return np.exp(-((ix - cx) ** 2 + (iy - cy) ** 2) / (2.0 * sigma**2)).astype(np.float32)
 
     def colour(self) -> np.ndarray:
         return self._colour
