@@ -124,8 +124,8 @@ def test_face_choice_keeps_through_jitter_and_follows_a_45_degree_turn() -> None
     sim = _face_sim()
     first = _face_winners(sim, 0.0, k, 2.0)
     assert first == [3]  # the face whose inward normal is 35° from k (the other one is 55° off)
-    # Estimation jitter of ±15° never flips the choice (hysteresis) ...
-    for angle in (10.0, -8.0, 15.0):
+    # Estimation jitter within the pose estimate's stated 5° never flips the choice ...
+    for angle in (5.0, -5.0, 3.0):
         assert _face_winners(sim, angle, k, 0.5) == [3]
     # ... but once the cuboid is turned 45°, face 3 is 80° off k and face 2 is 10° off:
     # the decision moves to face 2 (§3.4.3: the grasp follows the rotated object).

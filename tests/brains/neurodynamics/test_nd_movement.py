@@ -80,3 +80,14 @@ def test_the_wrist_centre_moves_with_a1_to_a4_only(lwr) -> None:
     arm.q = home + np.array([0, 0, 0, 0, 0.4, -0.3, 0.7])
     g1, _, _ = arm.wrist()
     assert np.linalg.norm(g1 - g0) < 1e-9
+
+
+def test_the_forward_model_tells_a_reachable_approach_from_one_out_of_reach(lwr) -> None:
+    ik, home = lwr
+    arm = ArmDynamics(ik, home, home)
+    q0 = arm.q.copy()
+    d = np.array([1.0, 0.3, 0.0]) / np.linalg.norm([1.0, 0.3, 0.0])
+    R = frame_from_z_and_x(d, np.cross([0.0, 0.0, 1.0], d))
+    assert arm.rollout_reaches(np.array([0.55, -0.05, 0.92]), R)  # the pre-grasp reached above
+    assert not arm.rollout_reaches(np.array([1.6, -0.05, 0.92]), R)  # 1.8 m from the base: beyond the arm
+    assert np.array_equal(arm.q, q0) and not np.any(arm.qd)  # the planned state is untouched

@@ -30,6 +30,7 @@ from grasplab.brains.neurodynamics.grasp_decision import (
     GraspTargets,
     ObjectEstimate,
     add_grasp_decision,
+    face_approach_pose,
     face_inputs,
     follow_square_angle,
     grasp_targets,
@@ -55,7 +56,8 @@ from grasplab.tasks.trial import BrainStatus, TrialContext
 from grasplab.world.builder import ROBOT_PREFIX
 from grasplab.world.cameras import RGBDCamera
 
-SHOULDER_BODY = "link2"  # A2's axis: the shoulder, fixed while the trunk is
+FACE_CACHE_DEG = 5.0  # reachability of a face is re-checked when the estimate turns this much …
+FACE_CACHE_M = 0.01  # … or moves this far
 OCCLUSION_MARGIN = 0.02  # m around the patch window where robot pixels count as hiding it
 OCCLUSION_PIXELS = 20  # robot pixels over the window that make it "hidden" (noise-free sim)
 BLUE_HUE = 0.64  # the blue top surfaces (Fig. 9), HSV hue of rgb (0.1, 0.2, 0.9)
@@ -136,11 +138,7 @@ class NeuralDynamicsBrain:
                         np.radians(placement.trunk_deg))
         self.arm = ArmDynamics(self.ik, w.robot.arm_qpos(w.data), w.robot.home_qpos, c.movement)
         self.rest_pose = self.ik.forward(self.arm.q)
-        self.rest_wrist = self.arm.wrist()[0]  # origin of k for the cylinder (grasp_decision)
-        shoulder = mujoco.mj_name2id(w.model, mujoco.mjtObj.mjOBJ_BODY, ROBOT_PREFIX + SHOULDER_BODY)
-        if shoulder < 0:
-            raise ConfigError(f"neurodynamics brain: robot {w.robot.robot.name!r} has no body {SHOULDER_BODY!r}")
-        self.shoulder = w.data.xpos[shoulder].copy()  # origin of k for the face nodes
+        self.rest_wrist = self.arm.wrist()[0]  # origin of k for grasp directions (grasp_decision)
         self.maps: TableMaps | None = None
         self.next_frame = 0.0
         self.bad_frames_since: float | None = None
@@ -163,6 +161,7 @@ class NeuralDynamicsBrain:
         self.closing = False
         self.square_angle: float | None = None
         self.patch_centre: np.ndarray | None = None
+        self.face_reach: dict[tuple[int, ...], bool] = {}
 
     def close(self) -> None:
         if self.camera is not None:
@@ -285,9 +284,10 @@ class NeuralDynamicsBrain:
         sim.set_input("grasp/low_input", 2.0 if height is not None and not tall else 0.0)
         # Face nodes and behaviour evidence need the current estimate and arm state.
         if self.estimate is not None:
-            k = np.array([*self.estimate.xy, 0.0]) - self.shoulder  # see grasp_decision
+            k = np.array([*self.estimate.xy, 0.0]) - self.rest_wrist  # see grasp_decision
             for i, v in enumerate(face_inputs(self.square_angle, k)):
-                sim.set_input(f"grasp/face{i}_input", float(v))
+                reachable = v > 0.0 and self._square_like() and self._face_reachable(i)
+                sim.set_input(f"grasp/face{i}_input", float(v) if reachable else 0.0)
         hand = ctx.hand
         hand_open = np.allclose(hand.target, hand.robot.robot.hand_postures.open) and hand.at_target(ctx.world.data, 0.05)
         sim.set_input("behaviour/hand_open_evidence", 1.0 if hand_open and self._on("open_hand/intention") else 0.0)
@@ -299,6 +299,23 @@ class NeuralDynamicsBrain:
         lifted = (self.grasp_z is not None and self._on("lift/intention")
                   and ctx.world.robot.tool_pose(ctx.world.data)[0][2] > self.grasp_z + 0.1)
         sim.set_input("behaviour/lifted_evidence", 1.0 if lifted else 0.0)
+
+    def _square_like(self) -> bool:
+        return self._on("shape/square") or self._on("grasp/side_square")
+
+    def _face_reachable(self, face: int) -> bool:
+        """Forward model of the reach (§2.4.1's dynamics run ahead from the planned arm
+        state): can the wrist get to this face's approach pose? The LWR reaches only a
+        band of approach directions around each table place; a face outside it gets no
+        input, so the face nodes never send the arm around to a side it cannot reach.
+        Cached per face, 5° of the estimate's angle and 1 cm of its place."""
+        est = self.estimate
+        assert est is not None
+        key = (face, round(np.degrees(est.angle) / FACE_CACHE_DEG), *np.round(est.xy / FACE_CACHE_M).astype(int))
+        if key not in self.face_reach:
+            p, R = face_approach_pose(est, face, self.arm.wrist()[1])
+            self.face_reach[key] = self.arm.rollout_reaches(p, R)
+        return self.face_reach[key]
 
     def _robot_over(self, centre: np.ndarray) -> bool:
         """Whether the robot's own pixels lie over the patch window around `centre`."""

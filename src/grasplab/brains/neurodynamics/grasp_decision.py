@@ -6,15 +6,10 @@ needs its shape node and, for side grasps, the "tall" evidence from the height f
 Four competing face nodes ``grasp/face0..3`` pick the square cuboid's side whose outer
 normal best matches a direction k toward the object (their input is n_i · k̂).
 
-The paper takes k from the moving wrist. Here the cylinder's k comes from the wrist
-where it rests before the reach: with the moving wrist's k the approach point circles
-the object as the hand moves, and on this arm's hollow reach shell (wrist 0.42–0.77 m
-from the shoulder) that loop ran into the stretched-arm singularity. The faces' k comes
-from the shoulder (A2): the resting wrist sits 0.5 m to the right of it, so when a
-cuboid turned by 45° offers two faces at ±45° of the resting wrist's k, that k cannot
-tell them apart and the arm was sent around to the face it cannot reach (the LWR then
-ran into its A2 limit with the elbow stretched); the face that looks at the shoulder is
-the one the arm reaches with its elbow bent.
+The paper takes k from the moving wrist. Here k comes from the wrist where it rests
+before the reach: with the moving wrist's k the approach point circles the object as
+the hand moves, and on this arm's hollow reach shell (wrist 0.42–0.77 m from the
+shoulder) that loop ran into the stretched-arm singularity.
 
 `grasp_targets` evaluates eq. 11 (approach point) and eq. 12 (grasp point) as sums
 weighted by the decision nodes, the lift point, and the hand orientation.
@@ -31,7 +26,7 @@ from grasplab.geometry import frame_from_z_and_x
 
 GRASP_TYPES = ("side_cylinder", "side_square", "top")
 TALL_HEIGHT = 0.18  # m: taller objects are grasped from the side (§2.3.2 "sufficient height")
-SIDE_APPROACH = 0.16  # m back from the object axis (the open SDH's fingertips 2 cm clear of 7 cm objects)
+SIDE_APPROACH = 0.19  # m back from the object axis: the open SDH's fingertips 5 cm clear of 7 cm objects
 TOP_APPROACH = 0.25  # m above the grasp point: the hanging fingers pass over the 12 cm object
 TOP_DEPTH = 0.035  # m below the top face where the TCP closes (palm above, fingers around)
 TOP_CLEARANCE = 0.105  # m, lowest TCP height above the table: the open fingertips reach 9 cm past the TCP
@@ -47,12 +42,13 @@ TYPE_SELF_EXCITATION = 0.4
 TYPE_INHIBITION = 2.0
 # Face competition (input gain 3 · cos of the angle between −n_i and k): a winning
 # face stays on while its input is > 0 and a rival comes on once its input exceeds
-# 1 + FACE_INHIBITION = 2.5 (within 34° of k), which switches the winner off when that
-# one is more than 60° from k (input < 1.5). So a cuboid turned 45° mid-reach hands the
-# approach to the face that now looks at the arm instead of dragging the hand around
-# to the far side (paper 000 §3.4.3), while small estimation jitter never flips faces.
+# 1 + FACE_INHIBITION = 2.2 (within 43° of k); the rival then switches the winner off
+# if that one is more than 66° from k (input < 1.2), else both stay on and the more
+# active one sets the approach. So a cuboid turned 45° mid-reach hands the approach to
+# the face that now looks at the arm instead of dragging the hand around to a face it
+# cannot reach (paper 000 §3.4.3), while estimation jitter never flips faces.
 FACE_SELF_EXCITATION = 1.0
-FACE_INHIBITION = 1.5
+FACE_INHIBITION = 1.2
 UP = np.array([0.0, 0.0, 1.0])
 DOWN = -UP
 
@@ -119,6 +115,13 @@ class ObjectEstimate:
     table_z: float  # m, table plane height
 
 
+def face_approach_pose(est: ObjectEstimate, face: int, R_now: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """TCP approach point and hand rotation (eq. 11) for grasping `face` of a square cuboid."""
+    d = -face_normals(est.angle)[face]
+    centre_side = np.array([est.xy[0], est.xy[1], est.table_z + SIDE_HEIGHT * est.height])
+    return centre_side - SIDE_APPROACH * d, _closest_variant(frame_from_z_and_x(d, np.cross(UP, d)), R_now)
+
+
 @dataclass(frozen=True)
 class GraspTargets:
     approach: np.ndarray  # TCP points (eq. 11, 12) and lift point
@@ -142,9 +145,10 @@ def grasp_targets(est: ObjectEstimate, origin: np.ndarray, R_now: np.ndarray, ty
     k[2] = 0.0
     k_hat = k / max(np.linalg.norm(k), 1e-9)
     square_dir = k_hat
-    if face_weights.sum() > 0.1:  # the selected face's inward normal
-        square_dir = -(face_weights @ face_normals(est.angle))
-        square_dir /= max(np.linalg.norm(square_dir), 1e-9)
+    if face_weights.max() > 0.1:  # the most active face node's inward normal
+        # Not the weighted sum: two neighbouring faces active together (the hysteresis
+        # band) would average to the corner between them.
+        square_dir = -face_normals(est.angle)[int(np.argmax(face_weights))]
     directions = {"side_cylinder": k_hat, "side_square": square_dir}
     top_grasp = np.array([est.xy[0], est.xy[1], est.table_z + max(est.height - TOP_DEPTH, TOP_CLEARANCE)])
     approaches, grasps, rotations = [], [], []

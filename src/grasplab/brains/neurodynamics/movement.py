@@ -144,6 +144,22 @@ class ArmDynamics:
                 "speed": float(np.linalg.norm(v))}
 
 
+    def rollout_reaches(self, p_tcp: np.ndarray, R_tcp: np.ndarray, horizon: float = 4.0,
+                        dt: float = 0.04, tolerance: float = 0.02) -> bool:
+        """Forward model: would the dynamics, run from the current planned state, bring
+        the wrist to (p_tcp, R_tcp) within `horizon` seconds without any joint being
+        held at its limit? The state is restored afterwards."""
+        q, qd = self.q.copy(), self.qd.copy()
+        try:
+            for _ in range(int(horizon / dt)):
+                info = self.step(p_tcp, R_tcp, dt)
+                if info["distance"] < tolerance and info["rotation_error"] < 0.1:
+                    return True
+            return False
+        finally:
+            self.q, self.qd = q, qd
+
+
 def _rotation_error(R: np.ndarray, R_des: np.ndarray) -> np.ndarray:
     """World-frame rotation vector taking R to R_des."""
     E = R_des @ R.T
