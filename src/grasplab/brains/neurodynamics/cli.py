@@ -33,12 +33,13 @@ def tables_command(results: list[Path] = typer.Argument(..., help="dft-* result 
 
 @app.command("demo")
 def demo_command(out: Path = typer.Option(Path("out/neurodynamics-demo"), help="output folder"),
-                 seed: int = typer.Option(0, help="seed of the field noise")) -> None:
+                 seed: int = typer.Option(0, help="seed of the field noise"),
+                 cue_at: str = typer.Option("", help="spatial cue 'X,Y' (world m) besides the blue one")) -> None:
     """Explore, blue cue, grasp while the object is shifted, lift: MP4 + Fig. 6/7 + JSON."""
     from grasplab.brains.neurodynamics.demo import run_neurodynamics_demo
 
     try:
-        result, files = run_neurodynamics_demo(out, seed=seed)
+        result, files = run_neurodynamics_demo(out, seed=seed, cue_xy=_parse_xy(cue_at) if cue_at else None)
     except GrasplabError as exc:
         console.print(f"[red]error:[/red] {exc}")
         raise typer.Exit(2) from None
@@ -46,3 +47,12 @@ def demo_command(out: Path = typer.Option(Path("out/neurodynamics-demo"), help="
                   f"after {result.sim_time:.1f} s simulated ({result.wall_time:.1f} s wall)")
     for f in files:
         console.print(f"  wrote {f}")
+
+
+def _parse_xy(text: str) -> tuple[float, float]:
+    parts = text.split(",")
+    try:
+        x, y = (float(p) for p in parts)
+    except ValueError:
+        raise typer.BadParameter(f"--cue-at wants 'X,Y' in metres, e.g. 0.68,0.0; got {text!r}") from None
+    return x, y

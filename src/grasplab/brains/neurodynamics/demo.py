@@ -78,17 +78,21 @@ class _DemoFrames:
         self.video.abort()
 
 
-def run_neurodynamics_demo(out_dir: str | Path, seed: int = 0) -> tuple[TrialResult, list[Path]]:
+def run_neurodynamics_demo(out_dir: str | Path, seed: int = 0,
+                           cue_xy: tuple[float, float] | None = None) -> tuple[TrialResult, list[Path]]:
+    """The demo with the blue cue, plus a spatial cue at `cue_xy` (world m) if given."""
     out = Path(out_dir)
+    config = NeuralDynamicsConfig(cue_time=CUE_TIME, cue_xy=cue_xy, record=True, record_every=2, seed=seed)
     out.mkdir(parents=True, exist_ok=True)
     world = World(neurodynamics_scene(DEMO_OBJECTS, trunk_deg=-45.0, name="demo"))
-    brain = NeuralDynamicsBrain(NeuralDynamicsConfig(cue_time=CUE_TIME, record=True, record_every=2, seed=seed))
+    brain = NeuralDynamicsBrain(config)
     shift = Perturbation("target", "shift", delta=SHIFT, duration=1.5, on_event="arm_moving", delay=0.3)
     frames = _DemoFrames(world, brain, out / "demo.mp4")
     try:
         result = run_trial(world, brain, "target", trial_id="demo", seed=seed, experimenter=Experimenter([shift]),
                            frame_hook=frames, condition={"robot": "lwr4-sdh", "object": "dft-cylinder",
-                                                         "shift_m": list(SHIFT), "cue": "blue"})
+                                                         "shift_m": list(SHIFT), "cue": "blue",
+                                                         "cue_xy": list(cue_xy) if cue_xy else None})
     except BaseException:
         frames.abort()
         brain.close()
