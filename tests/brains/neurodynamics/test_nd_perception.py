@@ -59,3 +59,14 @@ def test_top_patch_holds_the_oblong_base_shape(three_object_maps) -> None:
     area = float((patch > 0.5).sum()) * 0.005**2
     assert area == pytest.approx(0.15 * 0.05, rel=0.2)  # 75 cm² top face
     assert float(top_patch(maps, np.array([0.65, -0.12]), 36, cue_hue=0.0).sum()) == 0.0  # no red there
+
+
+def test_the_top_patch_keeps_only_the_attended_top_face() -> None:
+    from grasplab.brains.neurodynamics.perception import _central_blob
+
+    patch = np.zeros((36, 36), np.float32)
+    patch[12:24, 12:24] = 0.9  # the attended top, centred
+    patch[0:3, 0:3] = 0.8  # a neighbour's top reaching into the corner
+    kept = _central_blob(patch)
+    assert kept[0:3, 0:3].sum() == 0.0
+    assert np.array_equal(kept[12:24, 12:24], patch[12:24, 12:24])

@@ -105,3 +105,16 @@ def test_template_bank_is_unit_norm_and_rotates() -> None:
     # The square repeats after 90°: template at 0° equals the one at 90° (18 samples of 5°).
     assert float(bank.images[1, 0, 4] @ bank.images[1, 18, 4]) > 0.999
     assert float(bank.images[2, 0, 4] @ bank.images[2, 18, 4]) < 0.5  # the oblong does not
+
+
+def test_a_circle_top_drives_the_circle_node_harder_than_the_almost_as_good_square(loop_and_arch) -> None:
+    """Before any shape node wins (uniform top-down weights, pose fields at rest) a 7 cm
+    circle matches a slightly smaller square nearly as well; the better match must still
+    get the larger input, or the decision is left to the field noise."""
+    loop, _ = loop_and_arch
+    n_rot, n_scale = loop.match.shape[1], loop.match.shape[2]
+    loop.set_patch(shape_image("circle", 0.0, 1.0))
+    inputs = loop.inputs(np.zeros(3, np.float32), np.zeros((13, 13), np.float32), np.zeros(n_rot, np.float32),
+                         np.zeros(n_scale, np.float32))
+    assert inputs["shape/square_input"] > 0.0  # a good match too ...
+    assert inputs["shape/circle_input"] > inputs["shape/square_input"] + 0.5  # ... but the circle's is better

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import open3d as o3d
+from scipy import ndimage
 
 from grasplab.brains.neurodynamics.grid import TableGrid
 from grasplab.errors import PerceptionError
@@ -148,4 +149,16 @@ def top_patch(maps: TableMaps, center_xy: np.ndarray, size: int, cue_hue: float 
         value = value * (np.minimum(d, 1.0 - d) < hue_tolerance)
     patch = np.zeros(size * size, np.float32)
     np.maximum.at(patch, ix[ok] * size + iy[ok], value[ok])
-    return patch.reshape(size, size)
+    return _central_blob(patch.reshape(size, size))
+
+
+def _central_blob(patch: np.ndarray) -> np.ndarray:
+    """Only the connected top face nearest the window's centre: a neighbouring object's
+    top reaching into the window corner is not part of the attended shape."""
+    labels, n = ndimage.label(patch > 0.0)
+    if n <= 1:
+        return patch
+    cells = np.argwhere(labels > 0)
+    centre = (np.array(patch.shape) - 1) / 2.0
+    nearest = labels[tuple(cells[np.argmin(np.sum((cells - centre) ** 2, axis=1))])]
+    return np.where(labels == nearest, patch, 0.0).astype(np.float32)

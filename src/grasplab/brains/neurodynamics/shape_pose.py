@@ -162,6 +162,11 @@ class ShapePoseLoop:
         }
         advantage = np.clip((shape - shape.mean()) * self.p.shape_gain, -self.p.shape_input_limit,
                             self.p.shape_input_limit)
+        # Two good matches both saturate the clipped advantage (a 7 cm circle matches a
+        # 6.3 cm square almost as well as the circle): each node also loses what it
+        # trails the best rival by, so the better match keeps the larger input.
+        rival = np.array([np.max(np.delete(shape, i)) for i in range(len(shape))])
+        advantage = advantage + self.p.shape_gain * np.minimum(0.0, shape - rival)
         for s, a in zip(SHAPES, advantage):
             result[f"shape/{s}_input"] = float(a)
         return result
