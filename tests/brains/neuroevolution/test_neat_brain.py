@@ -65,3 +65,35 @@ def test_a_pose_in_the_air_closes_on_nothing():
     mujoco.mj_forward(world.model, world.data)
     result = run_trial(world, NeatBrain(constant_network(np.array([0.5, 0.5, 0.95, 1.0, 0.5, 0.5, 1.0]))), TARGET)
     assert not result.success and result.failure.value == "closed_on_nothing"
+
+
+@pytest.mark.sim
+def test_a_sphere_closed_on_as_in_training_is_lifted_not_pushed_away():
+    """The evolved sphere pose of results/neat-networks (palm beside the ball, fingers over it):
+    closed with training's step command the ball ends between the palm and the fingers and
+    is lifted; the slow eq.-10 closing used to let the first finger roll it off the table."""
+    scene = SceneConfig(target="neat-sphere-4cm")
+    world = World(scene.spec())
+    centre = np.array([0.546, 0.094, world.rest_height(TARGET)])
+
+    def place() -> None:
+        world.set_object_pose(TARGET, centre, np.array([1.0, 0, 0, 0]))
+        mujoco.mj_forward(world.model, world.data)
+
+    place()
+    parked = world.robot.arm_qpos(world.data)
+    parked[2] = PARK_LIFT
+    world.robot.set_arm_qpos(world.data, parked)
+    mujoco.mj_forward(world.model, world.data)
+    camera = RGBDCamera(world.model, world.data, "kinect", shadows=False)
+    dx, dy = observe(world, camera, world.object(TARGET).body_id, 0, INPUTS).box_origin_xy
+    camera.close()
+    world.reset()
+    place()
+    p = centre + np.array([0.011, -0.039, -0.005])
+    axis, angle = np.array([0.67337, 0.72929, 0.1213]), 3.14154
+    axis = axis / np.linalg.norm(axis)
+    o = np.r_[((p[0] - dx) / OUTPUTS.box_half_extent + 1) / 2, ((p[1] - dy) / OUTPUTS.box_half_extent + 1) / 2,
+              (p[2] - OUTPUTS.z_range[0]) / (OUTPUTS.z_range[1] - OUTPUTS.z_range[0]), (axis + 1) / 2, angle / math.pi]
+    result = run_trial(world, NeatBrain(constant_network(o)), TARGET)
+    assert result.success, (result.failure, result.events[-3:])

@@ -4,6 +4,7 @@ import os
 import signal
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -49,6 +50,20 @@ def test_pool_results_equal_serial(pool, serial_results):
     pool.shuffle(11, 3)
     assert same(pool.evaluate(jobs(48, 3)), outcomes)
     np.testing.assert_array_equal(pool.get_info(1).depth, info.depth)
+
+
+@pytest.mark.sim
+def test_pool_workers_run_single_threaded_blas_and_can_have_sessions_of_their_own(cylinder_spec, serial_results):
+    caller_env = dict(os.environ)
+    with ProcessPoolEvaluator(cylinder_spec, n_workers=2, chunk_size=4, prefetch=3, new_session=True) as p:
+        for w in p.workers:
+            environ = Path(f"/proc/{w.pid}/environ").read_text().split("\0")
+            env = dict(v.split("=", 1) for v in environ if "=" in v)
+            assert env.get("OPENBLAS_NUM_THREADS") == os.environ.get("OPENBLAS_NUM_THREADS", "1")
+            assert os.getsid(w.pid) == w.pid != os.getsid(0)
+        p.shuffle(11, 3)
+        assert same(p.evaluate(jobs(48, 3)), serial_results[0])
+        assert dict(os.environ) == caller_env  # the 1-thread settings went to the workers only
 
 
 @pytest.mark.sim

@@ -7,12 +7,21 @@ training, and the network outputs the 7-D pose. The hand then turns to that
 orientation high above the pose, descends to the pre-grasp `approach_distance`
 behind it, approaches along its palm normal, closes its tendons, and lifts — the
 shared Monitor judges success exactly as for every other brain.
+
+The closing is the one the network was evolved with (grasp_evaluation): the tendon
+actuators get the closed posture as a step command, so all fingers close together in
+~0.15 s (their servos' force limits bound the squeeze). A slow, staggered closing
+lets the first finger to arrive push a sphere away before the others oppose it.
+The hand holds the target, and lifts, when pads of two fingers press on it or when
+the palm and one finger do (a ball held against the palm, a grasp the evolved
+quality scores as force closure).
 """
 
 from __future__ import annotations
 
 from enum import Enum
 
+import mujoco
 import numpy as np
 
 from grasplab.brains.neuroevolution.grasp_evaluation import PARK_LIFT
@@ -26,6 +35,8 @@ from grasplab.tasks.trial import BrainStatus, TrialContext
 from grasplab.world.cameras import RGBDCamera
 
 CLOSE_TIMEOUT = 2.0  # s for the fingers to close on the object
+PALM_TOUCH = "palm_touch"  # the palm pad's touch sensor (robot-prefixed in the model)
+PALM_FORCE_THRESHOLD = 0.5  # N, as the hand controller's pad threshold
 SQUEEZE = 0.3  # s of closing after the grasp is detected, before lifting
 LIFT = 0.20  # m
 
@@ -51,6 +62,9 @@ class NeatBrain:
 
     def reset(self, ctx: TrialContext) -> None:
         self.kinematics = CarrierKinematics(ctx.world.model, ctx.world.robot)
+        m = ctx.world.model
+        palm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, ctx.world.robot.prefix + PALM_TOUCH)
+        self.palm_adr = int(m.sensor_adr[palm]) if palm >= 0 else None  # a hand without a palm sensor
         self.phase: Phase | None = None
         self.phase_time = 0.0
         self.detected_at: float | None = None
@@ -64,6 +78,18 @@ class NeatBrain:
     def _joints(self, pose: HandPose, back: float, up: float = 0.0) -> np.ndarray:
         p = pose.position - back * pose.rotation[:, 2] + np.array([0.0, 0.0, up])
         return self.kinematics.joints(HandPose(p, pose.axis, pose.angle), clamp_orientation=True)
+
+    def _close(self, ctx: TrialContext) -> None:
+        """Step command to the closed posture, as in training (grasp_evaluation.evaluate)."""
+        ctx.hand.set_posture("closed")
+        ctx.world.data.ctrl[ctx.world.robot.hand_actuator_ids] = ctx.hand.target
+
+    def _holding(self, ctx: TrialContext) -> bool:
+        d = ctx.world.data
+        if ctx.hand.grasp_detected(d):
+            return True
+        palm = self.palm_adr is not None and d.sensordata[self.palm_adr] > PALM_FORCE_THRESHOLD
+        return bool(palm and ctx.hand.touching_fingers(d) >= 1)
 
     def _sense(self, ctx: TrialContext) -> HandPose:
         w = ctx.world
@@ -98,10 +124,10 @@ class NeatBrain:
                 self._enter(ctx, Phase.APPROACH)
             elif self.phase is Phase.APPROACH and ctx.arm.trajectory is not None \
                     and ctx.arm.trajectory.done(d.time):
-                ctx.hand.set_posture("closed")  # a blocked approach closes where it stopped
+                self._close(ctx)  # a blocked approach closes where it stopped
                 self._enter(ctx, Phase.CLOSE)
             elif self.phase is Phase.CLOSE:
-                if ctx.hand.grasp_detected(d):
+                if self._holding(ctx):
                     self.detected_at = self.detected_at or ctx.time
                     if ctx.time - self.detected_at >= SQUEEZE:
                         lift = self.q_grasp.copy()

@@ -7,9 +7,15 @@ this process; `ProcessPoolEvaluator` runs one per worker process, each keeping i
 world loaded across generations. Because a grasp depends only on (layout, pose), the
 pool's results equal the serial ones exactly.
 
+Throughput: each worker has `prefetch` chunks in flight, so the next chunk already
+waits in its pipe while it simulates one and it never idles for a round trip to the
+coordinator; a generation's scenes are rendered in parallel, one per worker, on the
+first `get_info` after a shuffle; the workers run single-threaded BLAS/OpenMP (two
+simulator processes on two cores must not start more compute threads than cores).
+
 Fault handling: a worker that dies (its pipe closes) or does not answer a chunk
 within `job_timeout` is killed and restarted, it is re-sent the current shuffle, and
-its chunk is re-run; a chunk that fails `max_retries` times raises
+its chunks are re-run; a chunk that fails `max_retries` times raises
 EvaluationFailedError (no fitness is ever computed from a missing result).
 """
 
@@ -19,6 +25,8 @@ import multiprocessing as mp
 import os
 import time
 from collections import deque
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from typing import Any, Protocol, Self
@@ -82,9 +90,27 @@ class SerialEvaluator:
         self.close()
 
 
-def _worker_main(conn: Connection, spec: SimulatorSpec) -> None:
+# Read by BLAS/OpenMP when the worker interpreter loads them, i.e. before any of our code
+# runs in it: they must be in the environment the process is spawned with.
+_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextmanager
+def _single_threaded_children() -> Iterator[None]:
+    """Processes started inside inherit 1-thread BLAS/OpenMP settings (unless the user set them)."""
+    added = [v for v in _THREAD_VARIABLES if v not in os.environ]
+    os.environ.update({v: "1" for v in added})
+    try:
+        yield
+    finally:
+        for v in added:
+            os.environ.pop(v, None)
+
+
+def _worker_main(conn: Connection, spec: SimulatorSpec, new_session: bool = False) -> None:
     """A simulator process: build the world once, then answer commands until told to stop."""
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    if new_session:
+        os.setsid()  # its own scheduler autogroup, as Ray's raylet-started workers have
     simulator = spec.build()
     conn.send(("ready", os.getpid()))
     while True:
@@ -99,7 +125,7 @@ def _worker_main(conn: Connection, spec: SimulatorSpec) -> None:
             if command == "shuffle":
                 result: Any = simulator.shuffle(*args)
             elif command == "get_info":
-                result = simulator.get_info(*args)
+                result = [simulator.get_info(i) for i in args[0]]
             elif command == "get_quality":
                 result = [simulator.get_quality(i, pose) for i, pose in args[0]]
             else:
@@ -110,10 +136,12 @@ def _worker_main(conn: Connection, spec: SimulatorSpec) -> None:
 
 
 class _Worker:
-    def __init__(self, context: mp.context.BaseContext, spec: SimulatorSpec, start_timeout: float) -> None:
+    def __init__(self, context: mp.context.BaseContext, spec: SimulatorSpec, start_timeout: float,
+                 new_session: bool = False) -> None:
         self.conn, child = context.Pipe()
-        self.process = context.Process(target=_worker_main, args=(child, spec), daemon=True)
-        self.process.start()
+        self.process = context.Process(target=_worker_main, args=(child, spec, new_session), daemon=True)
+        with _single_threaded_children():
+            self.process.start()
         child.close()
         if not self.conn.poll(start_timeout):
             self.kill()
@@ -123,8 +151,8 @@ class _Worker:
         except EOFError:
             self.kill()
             raise EvaluationFailedError("simulator worker died while loading its world") from None
-        self.chunk: tuple[int, list[GraspJob]] | None = None
-        self.sent_at = 0.0
+        self.in_flight: deque[tuple[int, list[GraspJob]]] = deque()  # sent chunks, answered in order
+        self.head_since = 0.0  # when the first chunk in flight started running
 
     def call(self, command: str, *args: object, timeout: float) -> Any:
         self.conn.send((command, args))
@@ -147,23 +175,33 @@ def _unwrap(message: tuple[str, Any]) -> Any:
 
 
 class ProcessPoolEvaluator:
-    """`n_workers` simulator processes, fault-tolerant, results in job order."""
+    """`n_workers` simulator processes, fault-tolerant, results in job order.
 
-    def __init__(self, spec: SimulatorSpec, n_workers: int = 2, *, chunk_size: int = 8,
-                 job_timeout: float = 60.0, max_retries: int = 3, start_timeout: float = 120.0) -> None:
-        if n_workers < 1 or chunk_size < 1 or job_timeout <= 0 or max_retries < 0:
-            raise NeatConfigError("pool needs n_workers >= 1, chunk_size >= 1, job_timeout > 0, "
-                                  f"max_retries >= 0; got {n_workers}, {chunk_size}, {job_timeout}, "
+    `new_session=True` starts each worker in a session of its own. With the kernel's
+    autogroup scheduling (/proc/sys/kernel/sched_autogroup_enabled = 1) all processes
+    of one session share one fair-share slot, so on a machine loaded by other sessions
+    the workers together get no more CPU than the caller alone would; in their own
+    sessions each gets a slot, as Ray's workers do. It changes nothing on an idle
+    machine, and nothing in the results.
+    """
+
+    def __init__(self, spec: SimulatorSpec, n_workers: int = 2, *, chunk_size: int = 8, prefetch: int = 2,
+                 job_timeout: float = 60.0, max_retries: int = 3, start_timeout: float = 120.0,
+                 new_session: bool = False) -> None:
+        if n_workers < 1 or chunk_size < 1 or prefetch < 1 or job_timeout <= 0 or max_retries < 0:
+            raise NeatConfigError("pool needs n_workers >= 1, chunk_size >= 1, prefetch >= 1, job_timeout > 0, "
+                                  f"max_retries >= 0; got {n_workers}, {chunk_size}, {prefetch}, {job_timeout}, "
                                   f"{max_retries}")
-        self.spec, self.chunk_size = spec, chunk_size
+        self.spec, self.chunk_size, self.prefetch, self.new_session = spec, chunk_size, prefetch, new_session
         self.job_timeout, self.max_retries, self.start_timeout = job_timeout, max_retries, start_timeout
         self._context = mp.get_context("spawn")  # a fresh interpreter: no inherited GL/MuJoCo state
         self._shuffle: tuple[int, int] | None = None
+        self._observations: dict[int, SceneObservation] = {}  # this shuffle's rendered scenes
         self.restarts = 0
         self.workers = [self._start() for _ in range(n_workers)]
 
     def _start(self) -> _Worker:
-        worker = _Worker(self._context, self.spec, self.start_timeout)
+        worker = _Worker(self._context, self.spec, self.start_timeout, self.new_session)
         if self._shuffle is not None:
             worker.call("shuffle", *self._shuffle, timeout=self.job_timeout)
         return worker
@@ -175,6 +213,7 @@ class ProcessPoolEvaluator:
 
     def shuffle(self, seed: int, n_scenes: int) -> None:
         self._shuffle = (seed, n_scenes)
+        self._observations = {}
         for i, worker in enumerate(self.workers):
             try:
                 worker.call("shuffle", seed, n_scenes, timeout=self.job_timeout)
@@ -182,58 +221,69 @@ class ProcessPoolEvaluator:
                 self._restart(i)  # the new worker is shuffled as it starts
 
     def get_info(self, index: int) -> SceneObservation:
-        for attempt in range(self.max_retries + 1):
-            try:
-                return self.workers[0].call("get_info", index, timeout=self.job_timeout)
-            except (TimeoutError, EOFError, OSError):
-                self._restart(0)
-        raise EvaluationFailedError(f"get_info for scene {index} failed {self.max_retries + 1} times")
+        """The scene's observation; the first call after a shuffle renders all its scenes,
+        spread over the workers (every worker renders identically: same world, same layouts)."""
+        if index not in self._observations:
+            n_scenes = self._shuffle[1] if self._shuffle else 0
+            if not 0 <= index < n_scenes:
+                raise NeatConfigError(f"scene {index} does not exist: {n_scenes} scenes shuffled")
+            self._observations.update(zip(range(n_scenes), self._run("get_info", list(range(n_scenes)), 1)))
+        return self._observations[index]
 
     def evaluate(self, jobs: list[GraspJob]) -> list[GraspOutcome]:
-        chunks = [(start, jobs[start:start + self.chunk_size]) for start in range(0, len(jobs), self.chunk_size)]
+        return self._run("get_quality", jobs, self.chunk_size)
+
+    def _run(self, command: str, items: list[Any], chunk_size: int) -> list[Any]:
+        """`command` over `items` in chunks across the workers, results in item order.
+
+        A chunk's timeout counts from when it starts running (the previous chunk of its
+        worker answered), not from when it was queued behind it."""
+        chunks = [(start, items[start:start + chunk_size]) for start in range(0, len(items), chunk_size)]
         pending = deque(chunks)
         attempts = {start: 0 for start, _ in chunks}
-        results: list[GraspOutcome | None] = [None] * len(jobs)
+        results: list[Any] = [None] * len(items)
         done = 0
         while done < len(chunks):
-            for worker in self.workers:  # hand out work
-                if worker.chunk is None and pending:
-                    worker.chunk = pending.popleft()
-                    worker.sent_at = time.monotonic()
+            for worker in self.workers:  # keep `prefetch` chunks queued at every worker
+                while pending and len(worker.in_flight) < self.prefetch:
+                    if not worker.in_flight:
+                        worker.head_since = time.monotonic()
+                    worker.in_flight.append(pending.popleft())
                     try:
-                        worker.conn.send(("get_quality", (worker.chunk[1],)))
+                        worker.conn.send((command, (worker.in_flight[-1][1],)))
                     except (BrokenPipeError, OSError):
-                        pass  # found dead below
-            busy = [w for w in self.workers if w.chunk is not None]
+                        break  # found dead below
+            busy = [w for w in self.workers if w.in_flight]
             ready = wait([w.conn for w in busy] + [w.process.sentinel for w in busy], timeout=0.5)
-            now = time.monotonic()
             for i, worker in enumerate(list(self.workers)):
-                if worker.chunk is None:
+                if not worker.in_flight:
                     continue
-                start, chunk = worker.chunk
+                lost = False
                 if worker.conn in ready:
                     try:
-                        message = worker.conn.recv()
+                        while worker.in_flight and worker.conn.poll():
+                            outcomes = _unwrap(worker.conn.recv())
+                            start, _chunk = worker.in_flight.popleft()
+                            results[start:start + len(outcomes)] = outcomes
+                            worker.head_since = time.monotonic()
+                            done += 1
                     except (EOFError, OSError):
-                        message = None
-                    if message is not None:
-                        outcomes = _unwrap(message)
-                        results[start:start + len(outcomes)] = outcomes
-                        worker.chunk = None
-                        done += 1
-                        continue
-                dead = not worker.process.is_alive() or worker.process.sentinel in ready
-                hung = now - worker.sent_at > self.job_timeout
+                        lost = True
+                if not worker.in_flight:
+                    continue
+                dead = lost or not worker.process.is_alive() or worker.process.sentinel in ready
+                hung = time.monotonic() - worker.head_since > self.job_timeout
                 if dead or hung:
+                    start, chunk = worker.in_flight[0]  # the chunk it was running; the rest only waited
                     attempts[start] += 1
                     if attempts[start] > self.max_retries:
                         raise EvaluationFailedError(
-                            f"grasp jobs {start}–{start + len(chunk) - 1} failed {attempts[start]} times "
-                            f"(worker {'died' if dead else 'hung'})")
-                    worker.chunk = None
-                    pending.appendleft((start, chunk))
+                            f"{command} of items {start}–{start + len(chunk) - 1} failed {attempts[start]} "
+                            f"times (worker {'died' if dead else 'hung'})")
+                    pending.extendleft(reversed(worker.in_flight))
+                    worker.in_flight.clear()
                     self._restart(i)
-        return results  # type: ignore[return-value]
+        return results
 
     def close(self) -> None:
         for worker in self.workers:
