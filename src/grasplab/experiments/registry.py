@@ -26,6 +26,8 @@ _EXPERIMENT_MODULES: list[str] = [
     "grasplab.brains.neurodynamics.experiments",
     "grasplab.brains.neuroevolution.experiments",
     "grasplab.realtime.experiments",
+    "grasplab.realtime.training_effort",
+    "grasplab.realtime.surface",
 ]
 
 _REGISTRY: dict[str, "Experiment"] = {}

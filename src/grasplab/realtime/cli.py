@@ -1,7 +1,9 @@
-"""`grasplab plan-deadline`, `tradeoff-plots`, `anytime-study`, `tradeoff-map` (paper 002 §5.3, §7).
+"""`grasplab plan-deadline`, `tradeoff-plots`, `anytime-study`, `tradeoff-map`, `surface-plot`.
 
-Thin over grasplab.realtime's Python API. The studies `tradeoff-completion-time` and
-`tradeoff-latency` run through `grasplab run` (module grasplab.realtime.experiments).
+Paper 002 §5.3, §7; thin over grasplab.realtime's Python API. The studies
+`tradeoff-completion-time` and `tradeoff-latency` run through `grasplab run` (module
+grasplab.realtime.experiments), `tradeoff-surface` (grasplab.realtime.surface) and
+`tradeoff-training-effort` (grasplab.realtime.training_effort) too.
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ def _fail(exc: GrasplabError) -> None:
 
 @app.command("plan-deadline")
 def plan_deadline_command(
-    tradeoff_map: Path = typer.Option(..., "--map", help="Tradeoff map JSON (`tradeoff-map` writes one)."),
+    tradeoff_map: Path = typer.Option(..., "--map", help="Tradeoff map JSON (`tradeoff-map` writes one) "
+                                      "or a tradeoff-surface result JSON."),
     target: float = typer.Option(..., "--target", help="Target success rate, 0–1."),
     deadline: float = typer.Option(..., "--deadline", help="Deadline for the whole grasp (s)."),
     overhead: float = typer.Option(0.0, "--overhead", help="Other time inside the deadline (s)."),
@@ -49,10 +52,10 @@ def plan_deadline_command(
 
 @app.command("tradeoff-plots")
 def tradeoff_plots_command(
-    result_file: Path = typer.Argument(..., help="Result of tradeoff-completion-time or tradeoff-latency."),
+    result_file: Path = typer.Argument(..., help="A tradeoff-completion-time, -latency or -training-effort result."),
     out: Path = typer.Option(None, "--out", help="Plot folder [default: next to the file]."),
 ) -> None:
-    """Draw Fig. 17–20 from a study's result file."""
+    """Draw Fig. 17–21 from a study's result file."""
     from grasplab.experiments.schema import load_result
     from grasplab.realtime.plots import write_study_plots
 
@@ -110,9 +113,26 @@ def tradeoff_map_command(
     typer.echo(f"wrote {path}")
 
 
+@app.command("surface-plot")
+def surface_plot_command(
+    result_file: Path = typer.Argument(..., help="A tradeoff-surface result."),
+    out: Path = typer.Option(None, "--out", help="PNG [default: the result's name with .png]."),
+) -> None:
+    """Draw Fig. 23 (success over completion time × training effort) from a surface result."""
+    from grasplab.experiments.schema import load_result
+    from grasplab.realtime.surface import surface_plot
+
+    try:
+        path = surface_plot(load_result(result_file), out or result_file.with_suffix(".png"))
+    except GrasplabError as exc:
+        _fail(exc)
+    typer.echo(f"wrote {path}")
+
+
 def register_commands(parent: typer.Typer) -> None:
     """Add these commands to the top-level `grasplab` app."""
     parent.command("plan-deadline")(plan_deadline_command)
     parent.command("tradeoff-plots")(tradeoff_plots_command)
     parent.command("anytime-study")(anytime_study_command)
     parent.command("tradeoff-map")(tradeoff_map_command)
+    parent.command("surface-plot")(surface_plot_command)

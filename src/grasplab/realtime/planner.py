@@ -5,7 +5,9 @@ when pre-conditions are given ... allowing decision-makers to make optimal trade
 between the grasping quality, the task completion time and the training effort."
 
 A `TradeoffMap` is that reference as data: measured success rates per (checkpoint,
-completion time, optional budget). `plan_deadline` picks, among the entries whose
+completion time, optional budget). `TradeoffMap.read` takes a map file or the
+`tradeoff-surface` study's result itself (`from_surface`: Fig. 23 measured on Dreamer's
+five-state plan, one entry per ladder entry × completion time). `plan_deadline` picks, among the entries whose
 time fits the deadline — mandatory part + optional budget + completion time +
 overhead — and whose success rate reaches the target, the one with the least
 training effort (then the highest success, then the shortest time); with
@@ -19,10 +21,14 @@ import json
 import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from grasplab.atomic import write_bytes_atomic
 from grasplab.errors import ConfigError, InfeasiblePlanError, InvalidValueError
+
+MAP_SCHEMA = "grasplab.tradeoff-map/1"
+SURFACE_EXPERIMENT = "tradeoff-surface"  # grasplab.realtime.surface's result
+MANDATORY_MARGIN = 1.5  # declared worst case = 1.5 × the slowest measured (as the anytime study)
 
 
 @dataclass(frozen=True)
@@ -54,7 +60,7 @@ class TradeoffMap:
     source: str  # what was measured, for the record
 
     def to_dict(self) -> dict:
-        return {"schema": "grasplab.tradeoff-map/1", "source": self.source,
+        return {"schema": MAP_SCHEMA, "source": self.source,
                 "mandatory_s": self.mandatory_s, "entries": [asdict(e) for e in self.entries]}
 
     def write(self, path: str | Path) -> Path:
@@ -63,17 +69,36 @@ class TradeoffMap:
         return path
 
     @classmethod
+    def from_surface(cls, result: dict[str, Any], source: str = SURFACE_EXPERIMENT) -> TradeoffMap:
+        """The measured Fig. 23 (a `tradeoff-surface` result) as a map: one entry per
+        (ladder entry, completion time), no optional part, the mandatory part declared as
+        MANDATORY_MARGIN × the slowest one measured in its trials."""
+        metrics = result["summary"]["metrics"]
+        entries = tuple(MapEntry(checkpoint=str(c["entry"]), training_minutes=c["training_s"] / 60.0,
+                                 completion_time_s=float(c["completion_time"]), optional_budget_s=0.0,
+                                 success_rate=float(c["success_rate"]), n_trials=int(c["n"]))
+                        for c in metrics["cells"])
+        if metrics.get("mandatory_s_max") is None:
+            raise ConfigError(f"{source}: the surface has no measured mandatory part")
+        return cls(entries, MANDATORY_MARGIN * float(metrics["mandatory_s_max"]),
+                   f"{source} (seed {result.get('seed')}, {len(entries)} cells)")
+
+    @classmethod
     def read(cls, path: str | Path) -> TradeoffMap:
+        """A tradeoff map file, or a `tradeoff-surface` result file (via `from_surface`)."""
         path = Path(path)
         try:
             raw = json.loads(path.read_text())
-            if raw.get("schema") != "grasplab.tradeoff-map/1":
-                raise ConfigError(f"{path}: not a grasplab tradeoff map (schema {raw.get('schema')!r})")
+            if isinstance(raw, dict) and raw.get("experiment") == SURFACE_EXPERIMENT:
+                return cls.from_surface(raw, str(path))
+            if raw.get("schema") != MAP_SCHEMA:
+                raise ConfigError(f"{path}: not a grasplab tradeoff map or a {SURFACE_EXPERIMENT} "
+                                  f"result (schema {raw.get('schema')!r})")
             return cls(tuple(MapEntry(**e) for e in raw["entries"]), float(raw["mandatory_s"]),
                        str(raw.get("source", path.name)))
         except FileNotFoundError:
             raise ConfigError(f"tradeoff map not found: {path}") from None
-        except (ValueError, KeyError, TypeError) as exc:
+        except (ValueError, KeyError, TypeError, AttributeError) as exc:
             raise ConfigError(f"{path}: malformed tradeoff map ({exc})") from None
 
 

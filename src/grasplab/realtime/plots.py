@@ -94,6 +94,35 @@ def latency_plots(result: ResultFile, out_dir: Path, stem: str) -> list[Path]:
     return paths
 
 
+def training_effort_plots(result: ResultFile, out_dir: Path, stem: str) -> list[Path]:
+    """Fig. 21: best normalised fitness (a–d) and test success rate (e–h) against training time."""
+    from matplotlib.figure import Figure
+
+    trials = [t for t in result.trials if "entries" in t.metrics]
+    fig = Figure(figsize=(3.2 * max(1, len(trials)), 5.6), layout="constrained")
+    axes = fig.subplots(2, max(1, len(trials)), squeeze=False)
+    for col, t in enumerate(trials):
+        h, rows = t.metrics["history"], t.metrics["entries"]
+        x = [r["training_s"] for r in rows]
+        top, bottom = axes[0, col], axes[1, col]
+        top.plot(h["elapsed_s"], h["best_normalised"], ".", color="0.7", ms=3, label="generation's best")
+        top.plot(x, [r["best_normalised"] for r in rows], "o-", color="C0", ms=4,
+                 label="ladder entry (its window's best)")
+        top.set_ylim(0, 1)
+        top.set_title(f"({chr(97 + col)}) {t.condition['object']}: training", fontsize="small")
+        rate = np.array([r["success_rate"] for r in rows])
+        ci = np.array([r["success_ci95"] for r in rows])
+        bottom.errorbar(x, 100 * rate, yerr=100 * np.abs(ci.T - rate), fmt="o-", color="C1", ms=4, capsize=2)
+        bottom.set_ylim(0, 100)
+        bottom.set_title(f"({chr(97 + len(trials) + col)}) {t.condition['object']}: "
+                         f"{rows[0]['tests']} tests per network", fontsize="small")
+        bottom.set_xlabel("training time (s)")
+    axes[0, 0].set_ylabel("best normalised fitness")
+    axes[0, 0].legend(fontsize="x-small", loc="lower right")
+    axes[1, 0].set_ylabel("test success at novel positions (%)")
+    return [_save(fig, out_dir / f"{stem}.png")]
+
+
 def write_study_plots(result: ResultFile, out_dir: str | Path) -> list[Path]:
     out_dir = Path(out_dir)
     stem = result.experiment
@@ -101,4 +130,6 @@ def write_study_plots(result: ResultFile, out_dir: str | Path) -> list[Path]:
         return completion_time_plots(result, out_dir, stem)
     if result.experiment == "tradeoff-latency":
         return latency_plots(result, out_dir, stem)
+    if result.experiment == "tradeoff-training-effort":
+        return training_effort_plots(result, out_dir, stem)
     return []

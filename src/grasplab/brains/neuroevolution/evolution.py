@@ -9,6 +9,11 @@ species, reproduction with its innovation tracker, Python's `random` state that
 neat-python draws from, history) is written atomically, so a killed run resumes at
 the next generation with nothing lost and continues exactly as it would have.
 
+With a `SnapshotPolicy`, the run also keeps a network at chosen generations or
+training times (`g0040.json` beside the checkpoint, listed in it with the training
+time): the best so far, or the best of the generations since the previous snapshot —
+the training-effort ladder of §7.2 (see `ladder`).
+
 §6.2's parameters are the defaults of `NeatParameters`.
 """
 
@@ -16,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import pickle
 import random
@@ -218,6 +224,56 @@ def generation_seed(seed: int, generation: int) -> int:
     return int(np.random.SeedSequence([seed, generation]).generate_state(1)[0])
 
 
+SNAPSHOT_KEEP = ("best-so-far", "window-best")
+
+
+@dataclass(frozen=True)
+class SnapshotPolicy:
+    """When a run keeps a network, and which (§7.2's training ladder).
+
+    Generation 0 is always kept; then every `every_generations` generations and/or
+    each time the training time crosses a multiple of `every_s` (0 switches a rule off).
+    `keep`: "best-so-far" is the genome with the highest fitness ever; "window-best" is
+    the best since the previous snapshot (§7.2: "for each 10 minutes, the best-case
+    value was recorded"). Fitness is measured on each generation's own random trials, so
+    the best so far is often a lucky early draw that is never beaten again.
+    """
+
+    every_generations: int = 0
+    every_s: float = 0.0
+    keep: str = "best-so-far"
+
+    def __post_init__(self) -> None:
+        if self.every_generations < 0 or not self.every_s >= 0 or math.isinf(self.every_s):
+            raise NeatConfigError(f"snapshot policy needs every_generations >= 0 and a finite every_s >= 0, "
+                                  f"got {self.every_generations}, {self.every_s}")
+        if self.keep not in SNAPSHOT_KEEP:
+            raise NeatConfigError(f"snapshot policy keep = {self.keep!r}; choose one of {', '.join(SNAPSHOT_KEEP)}")
+
+    def due(self, generation: int, elapsed_s: float, last: Snapshot | None) -> bool:
+        if last is None:
+            return True
+        if self.every_generations and generation - last.generation >= self.every_generations:
+            return True
+        return bool(self.every_s) and math.floor(elapsed_s / self.every_s) > math.floor(last.training_s / self.every_s)
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """A kept network: taken after `generation` at `training_s` of training."""
+
+    name: str  # "g0040"; the network file is <name>.json in the run directory
+    generation: int
+    training_s: float
+    best_fitness: float
+    best_normalised: float  # normalised fitness (§6.4 scale) of that network on its own trials
+    genome_generation: int  # the generation whose trials selected it
+
+    @property
+    def network_file(self) -> str:
+        return f"{self.name}.json"
+
+
 @dataclass
 class GenerationStats:
     generation: int
@@ -277,15 +333,19 @@ def evaluate_population(genomes: list[tuple[int, Any]], neat_cfg: neat.Config, c
 class Evolution:
     """A NEAT run with a checkpoint directory: `run()` continues from its last checkpoint."""
 
-    def __init__(self, config: EvolutionConfig, directory: str | Path, evaluator: Evaluator) -> None:
+    def __init__(self, config: EvolutionConfig, directory: str | Path, evaluator: Evaluator,
+                 snapshot_policy: SnapshotPolicy | None = None) -> None:
         self.config = config
         self.directory = Path(directory)
         self.evaluator = evaluator
         self.neat_config = neat_config(config)
+        self.snapshot_policy = snapshot_policy
         self.history: list[GenerationStats] = []
+        self.snapshots: list[Snapshot] = []
         self.elapsed = 0.0
         self.best_genome: Any = None
         self.best_terms: FitnessTerms | None = None
+        self.window_best: tuple[Any, FitnessTerms, int] | None = None  # since the last snapshot
         checkpoint = self.directory / "checkpoint.pkl"
         if checkpoint.exists():
             self._restore(checkpoint)
@@ -316,8 +376,11 @@ class Evolution:
         for key, genome in genomes:
             genome.fitness = terms[key].total
         best_key, best = max(genomes, key=lambda kg: kg[1].fitness)
+        champion = pickle.loads(pickle.dumps(best))
         if self.best_genome is None or best.fitness > self.best_genome.fitness:
-            self.best_genome, self.best_terms = pickle.loads(pickle.dumps(best)), terms[best_key]
+            self.best_genome, self.best_terms = champion, terms[best_key]
+        if self.window_best is None or best.fitness > self.window_best[0].fitness:
+            self.window_best = (champion, terms[best_key], pop.generation)
         pop.reporters.post_evaluate(self.neat_config, pop.population, pop.species, best)
         nodes = [len(g.nodes) for _, g in genomes]
         conns = [sum(c.enabled for c in g.connections.values()) for _, g in genomes]
@@ -338,8 +401,37 @@ class Evolution:
         self._reproduce()
         stats.wall_s = round(time.monotonic() - t0, 3)
         self.history.append(stats)
+        if self.snapshot_policy and self.snapshot_policy.due(
+                stats.generation, stats.elapsed_s, self.snapshots[-1] if self.snapshots else None):
+            self._keep_snapshot()
         self._save()
         return stats
+
+    def snapshot(self) -> Snapshot:
+        """Keep the best-so-far network of the last evaluated generation now (idempotent)."""
+        if not self.history:
+            raise CheckpointError("no generation has been evaluated yet: there is nothing to snapshot")
+        if not self.snapshots or self.snapshots[-1].generation != self.history[-1].generation:
+            self._keep_snapshot()
+            self._save()
+        return self.snapshots[-1]
+
+    def _keep_snapshot(self) -> None:
+        """Network file first, then the checkpoint lists it: a kill in between rewrites it on resume."""
+        last = self.history[-1]
+        if self.snapshot_policy and self.snapshot_policy.keep == "window-best":
+            if self.window_best is None:  # a checkpoint from before snapshots, not stepped since
+                raise CheckpointError("no generation has been evaluated since the last snapshot")
+            genome, terms, found = self.window_best
+        else:
+            fitness = [h.best_fitness for h in self.history]
+            genome, terms, found = self.best_genome, self.best_terms, fitness.index(max(fitness))
+        snap = Snapshot(name=f"g{last.generation:04d}", generation=last.generation, training_s=last.elapsed_s,
+                        best_fitness=float(genome.fitness), best_normalised=float(terms.normalised_total),
+                        genome_generation=found)
+        self._network(genome, terms, {"genome_generation": found}).save(self.directory / snap.network_file)
+        self.snapshots.append(snap)
+        self.window_best = None
 
     def _reproduce(self) -> None:
         """neat-python's Population.run body after evaluation (reproduce, extinction, speciate)."""
@@ -360,7 +452,9 @@ class Evolution:
                  "generation": pop.generation, "population": pop.population, "species": pop.species,
                  "reproduction": pop.reproduction, "random_state": random.getstate(),
                  "best_genome": self.best_genome, "best_terms": self.best_terms,
-                 "history": [asdict(h) for h in self.history], "elapsed": self.elapsed}
+                 "history": [asdict(h) for h in self.history], "elapsed": self.elapsed,
+                 "snapshots": [asdict(s) for s in self.snapshots], "window_best": self.window_best,
+                 "snapshot_keep": self.snapshot_policy.keep if self.snapshot_policy else None}
         self.directory.mkdir(parents=True, exist_ok=True)
         _atomic_write(self.directory / "checkpoint.pkl", pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
         _atomic_write(self.directory / "history.json",
@@ -385,16 +479,24 @@ class Evolution:
         self.best_genome, self.best_terms = state["best_genome"], state["best_terms"]
         self.history = [GenerationStats(**h) for h in state["history"]]
         self.elapsed = float(state["elapsed"])
+        # absent from checkpoints written before snapshots existed
+        self.snapshots = [Snapshot(**s) for s in state.get("snapshots", [])]
+        self.window_best = state.get("window_best")
+        kept = state.get("snapshot_keep")
+        if self.snapshots and self.snapshot_policy and kept != self.snapshot_policy.keep:
+            raise CheckpointError(f"{path} keeps {kept} snapshots; this run asks for {self.snapshot_policy.keep}")
 
     def best_network(self) -> GraspNetwork:
         if self.best_genome is None:
             raise CheckpointError("no generation has been evaluated yet: there is no best genome")
-        meta = {"fitness": float(self.best_genome.fitness), "generation": self.generation - 1,
+        return self._network(self.best_genome, self.best_terms)
+
+    def _network(self, genome: Any, terms: FitnessTerms | None, extra: dict[str, Any] | None = None) -> GraspNetwork:
+        meta = {"fitness": float(genome.fitness), "generation": self.generation - 1,
                 "target": self.config.scene.target, "seed": self.config.seed,
-                "normalised": list(self.best_terms.normalised) if self.best_terms else None,
-                "components": self.config.fitness.components}
-        return GraspNetwork.from_genome(self.best_genome, self.neat_config, self.config.inputs,
-                                        self.config.outputs, meta)
+                "normalised": list(terms.normalised) if terms else None,
+                "components": self.config.fitness.components, **(extra or {})}
+        return GraspNetwork.from_genome(genome, self.neat_config, self.config.inputs, self.config.outputs, meta)
 
 
 def read_checkpoint(path: str | Path) -> dict[str, Any]:
