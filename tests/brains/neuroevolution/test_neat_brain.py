@@ -32,12 +32,10 @@ def constant_network(outputs: np.ndarray) -> GraspNetwork:
 
 
 @pytest.mark.sim
-def test_a_network_pose_on_the_cylinder_is_grasped_and_lifted_under_the_shared_protocol():
-    scene = SceneConfig(target="neat-cylinder")
-    world = World(scene.spec())
-    world.set_object_pose(TARGET, np.array([0.52, 0.05, world.rest_height(TARGET)]), np.array([1.0, 0, 0, 0]))
-    mujoco.mj_forward(world.model, world.data)
-    # The box's table point (Δx, Δy) as the brain will see it, from a parked hand.
+
+def _box_origin_seen_from_parked_hand(world: World) -> tuple[float, float]:
+    """The box's table point (Δx, Δy) the brain's camera sees with the hand parked up;
+    the world is reset afterwards."""
     parked = world.robot.arm_qpos(world.data)
     parked[2] = PARK_LIFT
     world.robot.set_arm_qpos(world.data, parked)
@@ -46,6 +44,15 @@ def test_a_network_pose_on_the_cylinder_is_grasped_and_lifted_under_the_shared_p
     dx, dy = observe(world, camera, world.object(TARGET).body_id, 0, INPUTS).box_origin_xy
     camera.close()
     world.reset()
+    return dx, dy
+
+def test_a_network_pose_on_the_cylinder_is_grasped_and_lifted_under_the_shared_protocol():
+    scene = SceneConfig(target="neat-cylinder")
+    world = World(scene.spec())
+    world.set_object_pose(TARGET, np.array([0.52, 0.05, world.rest_height(TARGET)]), np.array([1.0, 0, 0, 0]))
+    mujoco.mj_forward(world.model, world.data)
+    # The box's table point (Δx, Δy) as the brain will see it, from a parked hand.
+    dx, dy = _box_origin_seen_from_parked_hand(world)
     world.set_object_pose(TARGET, np.array([0.52, 0.05, world.rest_height(TARGET)]), np.array([1.0, 0, 0, 0]))
     mujoco.mj_forward(world.model, world.data)
     # Outputs that invert outputs_to_pose for a side grasp: TCP 3 cm in front of the axis, palm toward +x.
@@ -81,14 +88,7 @@ def test_a_sphere_closed_on_as_in_training_is_lifted_not_pushed_away():
         mujoco.mj_forward(world.model, world.data)
 
     place()
-    parked = world.robot.arm_qpos(world.data)
-    parked[2] = PARK_LIFT
-    world.robot.set_arm_qpos(world.data, parked)
-    mujoco.mj_forward(world.model, world.data)
-    camera = RGBDCamera(world.model, world.data, "kinect", shadows=False)
-    dx, dy = observe(world, camera, world.object(TARGET).body_id, 0, INPUTS).box_origin_xy
-    camera.close()
-    world.reset()
+    dx, dy = _box_origin_seen_from_parked_hand(world)
     place()
     p = centre + np.array([0.011, -0.039, -0.005])
     axis, angle = np.array([0.67337, 0.72929, 0.1213]), 3.14154
