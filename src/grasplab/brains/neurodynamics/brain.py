@@ -260,16 +260,13 @@ class NeuralDynamicsBrain:
         sim.set_input("scene/colour_input", si.colour())
         sim.set_input("scene/height_input", si.height(sim.output("scene/attention")))
         centre = self._attention_centre()
-        if self.patch_centre is not None and self._robot_over(self.patch_centre):
-            # The hand hides part of the attended top: keep the patch (and centre) last
-            # seen whole rather than classify a top with a bite out of it.
-            pass
-        elif centre is not None and self.maps is not None:
+        # While the hand hides part of the attended top, the patch (and its centre) last
+        # seen whole are kept rather than classify a top with a bite out of it.
+        if self.patch_centre is None or not self._robot_over(self.patch_centre):
             self.patch_centre = centre
-            self.shape_loop.set_patch(top_patch(self.maps, centre, PATCH_SIZE, si.cue_hue))
-        else:
-            self.patch_centre = centre
-            self.shape_loop.set_patch(np.zeros((PATCH_SIZE, PATCH_SIZE), np.float32))
+            self.shape_loop.set_patch(top_patch(self.maps, centre, PATCH_SIZE, si.cue_hue)
+                                      if centre is not None and self.maps is not None
+                                      else np.zeros((PATCH_SIZE, PATCH_SIZE), np.float32))
         shape_out = np.array([self._out(f"shape/{s}") for s in SHAPES])
         for name, value in self.shape_loop.inputs(shape_out, sim.output("shape/translation"),
                                                   sim.output("shape/rotation"), sim.output("shape/scale")).items():
