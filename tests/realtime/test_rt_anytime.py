@@ -51,6 +51,15 @@ def test_a_slow_increment_cannot_make_it_late():
     assert r.best.stage == "mandatory" and r.increments == 0
 
 
+def test_the_caller_can_wait_for_an_increment_cut_at_the_deadline():
+    task = _task(increment_s=0.3, n=1)
+    r = run_anytime(task, 0.05, guard_s=0.01)
+    assert r.met_deadline and r.increments == 0
+    assert not r.background.is_set()  # the cut 0.3 s increment is still running ...
+    assert r.wait_background(5.0)  # ... and ends on its own, discarded
+    assert r.best.stage == "mandatory"
+
+
 def test_a_deadline_shorter_than_the_mandatory_part_is_refused():
     with pytest.raises(DeadlineError, match="shorter than the mandatory part"):
         run_anytime(_task(wcet=0.05), 0.03)

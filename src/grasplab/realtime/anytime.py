@@ -55,6 +55,13 @@ class AnytimeResult(Generic[T]):
     mandatory_s: float
     increments: int  # optional candidates received before the cut
     stages: list[str] = field(default_factory=list)
+    background: threading.Event | None = None  # set once a cut increment has finished too
+
+    def wait_background(self, timeout_s: float) -> bool:
+        """Wait (≤ timeout_s) for an increment cut at the deadline to finish in the
+        background; True once nothing of this run is left running. A caller that times
+        the next task right away would otherwise share the CPU with this one's leftover."""
+        return self.background is None or self.background.wait(timeout_s)
 
     @property
     def lateness_s(self) -> float:
@@ -167,4 +174,4 @@ def run_anytime(task: AnytimeTask[T], deadline_s: float, *, guard_s: float = DEF
         raise DeadlineMissedError(f"returned after {elapsed * 1e3:.1f} ms, past the "
                                   f"{deadline_s * 1e3:.1f} ms deadline")
     return AnytimeResult(candidate, elapsed <= deadline_s, False, elapsed, deadline_s, mandatory_s,
-                         count, stages)
+                         count, stages, finished)

@@ -11,7 +11,14 @@ is the ground-truth error of the object position the grasp was planned for.
 The map combines two measured rates, assumed independent: the reach study's share of
 trials within REACH_TOLERANCE of D* at completion time T, and this study's share of
 grasp poses planned within POSE_TOLERANCE of the object at budget B. Its checkpoint is
-the stand-in pose source; the neuroevolution checkpoints replace it once they exist.
+the stand-in pose source.
+
+`source="network"` runs the same study with a trained NEAT network as the pose source
+(`network_pose_source`: the network's pose, then local search on the simulated grasp
+quality), on scenes of the network's training object with the body at S* (the arm out
+of the Kinect's view) and budgets up to a second. Its quality is the best candidate's
+simulated epsilon; its `object_error` is that of the bounding box's table point, which
+the search does not move.
 """
 
 from __future__ import annotations
@@ -28,15 +35,20 @@ import mujoco
 import numpy as np
 
 from grasplab.atomic import write_bytes_atomic
+from grasplab.brains.neuroevolution.network import GraspNetwork
 from grasplab.control.wbc.model import WbcModel
+from grasplab.errors import ConfigError
 from grasplab.experiments.schema import ResultFile, package_versions
 from grasplab.perception.pointcloud import CAMERA_T_OPTICAL, project_points
 from grasplab.realtime.anytime import DEFAULT_GUARD_S, calibrate_guard, run_anytime
 from grasplab.realtime.grasp_pose import (
     DepthCentroidStandIn,
     GraspObservation,
+    GraspPoseSource,
     grasp_task,
 )
+from grasplab.realtime.motion_plan import ready_posture
+from grasplab.realtime.network_pose_source import NetworkPoseSource
 from grasplab.realtime.planner import MapEntry, TradeoffMap
 from grasplab.realtime.tracking import REACH_TOLERANCE
 from grasplab.tasks.scenes import table_scene
@@ -46,10 +58,14 @@ from grasplab.world.sim import World
 
 POSE_TOLERANCE = 0.01  # m: object-position error the open Meka hand still closes around
 BUDGETS_MS = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0)
+NETWORK_BUDGETS_MS = (0.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0)  # one simulated grasp ≈ 15 ms
+DEFAULT_NETWORK = Path("results/neat-networks/neat-cylinder-bbox.json")
+SOURCES = ("stand-in", "network")
 OBJECTS = ("neat-cylinder", "neat-cube-6cm", "neat-sphere-4cm", "neat-mug")
 PLACES = ((0.36, 0.42), (-0.12, 0.08))  # x, y ranges on the table within Dreamer's reach
 CLICK_JITTER_PX = 3.0
 WCET_MARGIN = 1.5  # declared mandatory worst case = margin × the slowest calibration run
+BACKGROUND_WAIT_S = 5.0  # s: longest wait for a cut increment (one simulated grasp) to end
 
 
 @dataclass(frozen=True)
@@ -57,16 +73,22 @@ class _Scene:
     world: World
     obs: GraspObservation
     object_p: np.ndarray
+    source: GraspPoseSource
 
 
-def _scenes(n: int, rng: np.random.Generator) -> list[_Scene]:
+def _scenes(n: int, rng: np.random.Generator, network: GraspNetwork | None = None,
+            network_name: str = "network") -> list[_Scene]:
+    """Seeded scenes; with a `network`, of its training object and with it as the source."""
+    objects = OBJECTS if network is None else (network.metadata["target"],)
     scenes = []
     for i in range(n):
-        model = OBJECTS[i % len(OBJECTS)]
+        model = objects[i % len(objects)]
         xy = (float(rng.uniform(*PLACES[0])), float(rng.uniform(*PLACES[1])))
         world = World(table_scene("dreamer", [ObjectPlacement(name="target", model=model, position=xy,
                                                               yaw_deg=float(rng.uniform(0, 90)))]))
         world.step(50)  # let it settle on the table
+        if network is not None:  # the arm out of the Kinect's view, as the network was trained
+            ready_posture(world, WbcModel.dreamer(world.model))
         mujoco.mj_forward(world.model, world.data)
         with RGBDCamera(world.model, world.data, "kinect", shadows=False) as camera:
             frame = camera.capture()
@@ -75,14 +97,19 @@ def _scenes(n: int, rng: np.random.Generator) -> list[_Scene]:
         u, v = project_points(optical[None, :3], frame.intrinsics)[0] + rng.normal(0, CLICK_JITTER_PX, 2)
         obs = GraspObservation(frame, (round(v), round(u)), world.object("target").model,
                                world.scene.table.height)
-        scenes.append(_Scene(world, obs, p_obj))
+        source: GraspPoseSource
+        if network is None:
+            source = DepthCentroidStandIn(world.robot.tool_pose(world.data)[1])
+        else:
+            source = NetworkPoseSource.sense(world, network, "target", int(rng.integers(2**31)),
+                                             name=network_name)
+        scenes.append(_Scene(world, obs, p_obj, source))
     return scenes
 
 
 def _task(scene: _Scene, wcet: float):
     wm = WbcModel.dreamer(scene.world.model)
-    source = DepthCentroidStandIn(scene.world.robot.tool_pose(scene.world.data)[1])
-    return grasp_task(source, scene.obs, wm, scene.world.data, wcet)
+    return grasp_task(scene.source, scene.obs, wm, scene.world.data, wcet)
 
 
 def calibrate_mandatory(scenes: list[_Scene], runs: int = 5) -> float:
@@ -117,12 +144,14 @@ def _phase(scenes: list[_Scene], wcet: float, budgets_ms: tuple[float, ...],
             task = _task(scene, wcet)
             for _ in range(repeats):
                 r = run_anytime(task, wcet + guard + budget / 1e3, guard_s=guard)
+                r.wait_background(BACKGROUND_WAIT_S)  # the next run is timed on a CPU of its own
                 error = float(np.linalg.norm(r.best.value.object_p[:2] - scene.object_p[:2]))
                 records.append({"budget_ms": budget, "scene": index, "met_deadline": r.met_deadline,
                                 "mandatory_overrun": r.mandatory_overrun,
                                 "lateness_ms": r.lateness_s * 1e3, "elapsed_ms": r.elapsed_s * 1e3,
                                 "deadline_ms": r.deadline_s * 1e3, "stage": r.best.stage,
                                 "increments": r.increments, "object_error": error,
+                                "quality": r.best.quality,
                                 "reachable": r.best.value.reachable})
     return records
 
@@ -137,15 +166,26 @@ def _summary(records: list[dict[str, Any]]) -> dict[str, Any]:
         out["by_budget"][f"{b:g}"] = {
             "miss_rate": float(np.mean([not r["met_deadline"] for r in rs])),
             "object_error_mean": float(np.mean([r["object_error"] for r in rs])),
+            "quality_mean": float(np.mean([r["quality"] for r in rs])),
+            "quality_positive": float(np.mean([r["quality"] > 0 for r in rs])),  # network: force closure
             "pose_success": float(np.mean([r["object_error"] <= POSE_TOLERANCE for r in rs])),
             "mean_increments": float(np.mean([r["increments"] for r in rs]))}
     return out
 
 
 def run_anytime_study(out: Path, *, n_scenes: int = 8, repeats: int = 3, seed: int = 0,
-                      load_workers: int = 2, budgets_ms: tuple[float, ...] = BUDGETS_MS) -> dict[str, Any]:
+                      load_workers: int = 2, budgets_ms: tuple[float, ...] | None = None,
+                      source: str = "stand-in", network_path: Path = DEFAULT_NETWORK) -> dict[str, Any]:
+    if source not in SOURCES:
+        raise ConfigError(f"pose source must be one of {', '.join(SOURCES)}, got {source!r}")
+    network = GraspNetwork.load(network_path) if source == "network" else None
+    if network is not None and network.metadata.get("target") is None:
+        raise ConfigError(f"network {network_path} does not name its training object (metadata 'target')")
+    source_name = f"network:{Path(network_path).stem}" if network else DepthCentroidStandIn.name
+    if budgets_ms is None:
+        budgets_ms = NETWORK_BUDGETS_MS if network else BUDGETS_MS
     rng = np.random.default_rng(seed)
-    scenes = _scenes(n_scenes, rng)
+    scenes = _scenes(n_scenes, rng, network, source_name)
     wcet = calibrate_mandatory(scenes)
     guards = {"idle": calibrate_guard()}
     idle = _phase(scenes, wcet, budgets_ms, repeats, DEFAULT_GUARD_S)
@@ -162,7 +202,8 @@ def run_anytime_study(out: Path, *, n_scenes: int = 8, repeats: int = 3, seed: i
     result = {"schema": "grasplab.anytime-study/1", "seed": seed, "versions": package_versions(),
               "config": {"n_scenes": n_scenes, "repeats": repeats, "load_workers": load_workers,
                          "budgets_ms": list(budgets_ms), "guard_ms": DEFAULT_GUARD_S * 1e3,
-                         "pose_tolerance_m": POSE_TOLERANCE, "pose_source": DepthCentroidStandIn.name},
+                         "pose_tolerance_m": POSE_TOLERANCE, "pose_source": source_name,
+                         "source": source, **({"network": str(network_path)} if network else {})},
               "mandatory_wcet_ms": wcet * 1e3,
               "calibrated_guard_ms": {k: v * 1e3 for k, v in guards.items()},
               "summary": {"idle": _summary(idle), "cpu_load": _summary(loaded),
@@ -176,6 +217,9 @@ def run_anytime_study(out: Path, *, n_scenes: int = 8, repeats: int = 3, seed: i
 
 def tradeoff_map(completion: ResultFile, anytime: dict[str, Any]) -> TradeoffMap:
     """The stand-in's map: P(reach ≤ tolerance | T) × P(pose ≤ tolerance | budget)."""
+    if anytime["config"].get("source", "stand-in") != "stand-in":
+        raise ConfigError("the tradeoff map reads the stand-in's pose success; this anytime study "
+                          f"used pose source {anytime['config']['pose_source']}")
     by_time: dict[float, list[bool]] = {}
     for t in completion.trials:
         if "error_at_deadline" in t.metrics:
@@ -200,13 +244,16 @@ def anytime_plot(result: dict[str, Any], path: Path) -> Path:
 
     fig = Figure(figsize=(8, 3.4), layout="constrained")
     ax1, ax2 = fig.subplots(1, 2)
+    network = result["config"].get("source") == "network"
     for phase, style in (("idle", "o-"), ("cpu_load", "s--"), ("cpu_load_calibrated_guard", "^:")):
         rows = result["summary"][phase]["by_budget"]
         b = [float(k) for k in rows]
-        ax1.plot(b, [rows[k]["object_error_mean"] * 1e3 for k in rows], style, label=phase)
+        quality = ([rows[k]["quality_mean"] for k in rows] if network
+                   else [rows[k]["object_error_mean"] * 1e3 for k in rows])
+        ax1.plot(b, quality, style, label=phase)
         ax2.plot(b, [100 * rows[k]["miss_rate"] for k in rows], style, label=phase)
     ax1.set_xlabel("optional budget (ms)")
-    ax1.set_ylabel("object position error (mm)")
+    ax1.set_ylabel("mean grasp quality ε (best candidate)" if network else "object position error (mm)")
     ax1.set_title("quality against budget")
     ax2.set_xlabel("optional budget (ms)")
     ax2.set_ylabel("deadline misses (%)")

@@ -74,13 +74,17 @@ def anytime_study_command(
     repeats: int = typer.Option(3, "--repeats", help="Runs per scene and budget."),
     load_workers: int = typer.Option(2, "--load-workers", help="Busy-loop processes for the load phase."),
     seed: int = typer.Option(0, "--seed"),
+    source: str = typer.Option("stand-in", "--source",
+                               help="Pose source: stand-in (depth centroid + planner) or network."),
+    network: Path = typer.Option(Path("results/neat-networks/neat-cylinder-bbox.json"), "--network",
+                                 help="NEAT network file for --source network."),
 ) -> None:
     """Quality against budget and deadline misses idle and under CPU load (JSON + PNG)."""
     from grasplab.realtime.anytime_study import anytime_plot, run_anytime_study
 
     try:
         result = run_anytime_study(out, n_scenes=scenes, repeats=repeats, seed=seed,
-                                   load_workers=load_workers)
+                                   load_workers=load_workers, source=source, network_path=network)
     except GrasplabError as exc:
         _fail(exc)
     for phase, s in result["summary"].items():

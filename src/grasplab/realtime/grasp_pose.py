@@ -6,9 +6,9 @@ time") and a reach check (the body can get there within its joint limits).
 Optional: the source's refinements ("accurate location from high-resolution images
 takes longer time"), each reach-checked too.
 
-`GraspPoseSource` is the interface the neuroevolution brain's network plugs into.
-Until its checkpoints exist, `DepthCentroidStandIn` stands in: it is NOT the paper's
-network but the privileged grasp planner (grasplab.brains.grasp_planning) fed with an
+`GraspPoseSource` is the interface the neuroevolution brain's network plugs into
+(`grasplab.realtime.network_pose_source.NetworkPoseSource`). `DepthCentroidStandIn` is
+the other source: it is NOT the paper's network but the privileged grasp planner (grasplab.brains.grasp_planning) fed with an
 object position measured from the Kinect depth image — a 20×15 patch around the
 supervisor's click (the network's input size, §5.2.2) for the coarse pose, then the
 same window at 2× and 4× the resolution, then the object's top face only (the
