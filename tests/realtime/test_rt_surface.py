@@ -21,7 +21,8 @@ from grasplab.errors import (
 from grasplab.experiments import get_experiment, run_experiment
 from grasplab.realtime.cli import app
 from grasplab.realtime.planner import MANDATORY_MARGIN, TradeoffMap, plan_deadline
-from grasplab.realtime.surface import chosen_entries, random_layout, surface_plot
+from grasplab.realtime.plots import write_study_plots
+from grasplab.realtime.surface import chosen_entries, random_layout
 
 FULL = os.environ.get("GRASPLAB_FULL") == "1"
 NETWORK = Path(__file__).resolve().parents[2] / "results" / "neat-networks" / "neat-cylinder-bbox.json"
@@ -104,7 +105,7 @@ def test_rt_surface_reduced_study_plot_and_deadline_plan(tiny_ladder, tmp_path):
     for t in result.trials:
         assert t.success or t.failure is not None and t.metrics["detail"]
         assert 0 < t.metrics["mandatory_s"] < 5
-    png = surface_plot(result, tmp_path / "surface.png")
+    [png] = write_study_plots(result, tmp_path)  # `grasplab tradeoff-plots` draws Fig. 23
     assert png.stat().st_size > 10_000
 
     tradeoff = TradeoffMap.read(out)  # the surface result itself serves as the map

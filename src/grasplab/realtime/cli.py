@@ -1,4 +1,4 @@
-"""`grasplab plan-deadline`, `tradeoff-plots`, `anytime-study`, `tradeoff-map`, `surface-plot`.
+"""`grasplab plan-deadline`, `tradeoff-plots`, `anytime-study`, `tradeoff-map`.
 
 Paper 002 §5.3, §7; thin over grasplab.realtime's Python API. The studies
 `tradeoff-completion-time` and `tradeoff-latency` run through `grasplab run` (module
@@ -52,10 +52,10 @@ def plan_deadline_command(
 
 @app.command("tradeoff-plots")
 def tradeoff_plots_command(
-    result_file: Path = typer.Argument(..., help="A tradeoff-completion-time, -latency or -training-effort result."),
+    result_file: Path = typer.Argument(..., help="A tradeoff-completion-time, -latency, -training-effort or -surface result."),
     out: Path = typer.Option(None, "--out", help="Plot folder [default: next to the file]."),
 ) -> None:
-    """Draw Fig. 17–21 from a study's result file."""
+    """Draw Fig. 17–21 or Fig. 23 from a study's result file."""
     from grasplab.experiments.schema import load_result
     from grasplab.realtime.plots import write_study_plots
 
@@ -117,26 +117,9 @@ def tradeoff_map_command(
     typer.echo(f"wrote {path}")
 
 
-@app.command("surface-plot")
-def surface_plot_command(
-    result_file: Path = typer.Argument(..., help="A tradeoff-surface result."),
-    out: Path = typer.Option(None, "--out", help="PNG [default: the result's name with .png]."),
-) -> None:
-    """Draw Fig. 23 (success over completion time × training effort) from a surface result."""
-    from grasplab.experiments.schema import load_result
-    from grasplab.realtime.surface import surface_plot
-
-    try:
-        path = surface_plot(load_result(result_file), out or result_file.with_suffix(".png"))
-    except GrasplabError as exc:
-        _fail(exc)
-    typer.echo(f"wrote {path}")
-
-
 def register_commands(parent: typer.Typer) -> None:
     """Add these commands to the top-level `grasplab` app."""
     parent.command("plan-deadline")(plan_deadline_command)
     parent.command("tradeoff-plots")(tradeoff_plots_command)
     parent.command("anytime-study")(anytime_study_command)
     parent.command("tradeoff-map")(tradeoff_map_command)
-    parent.command("surface-plot")(surface_plot_command)

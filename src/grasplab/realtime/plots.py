@@ -132,4 +132,8 @@ def write_study_plots(result: ResultFile, out_dir: str | Path) -> list[Path]:
         return latency_plots(result, out_dir, stem)
     if result.experiment == "tradeoff-training-effort":
         return training_effort_plots(result, out_dir, stem)
+    if result.experiment == "tradeoff-surface":
+        from grasplab.realtime.surface import surface_plot  # the study module loads the simulator
+
+        return [surface_plot(result, out_dir / f"{stem}.png")]
     return []

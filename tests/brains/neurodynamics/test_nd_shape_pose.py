@@ -27,18 +27,28 @@ def loop_and_arch() -> tuple[ShapePoseLoop, Architecture]:
     return ShapePoseLoop(), arch
 
 
+def _step(loop: ShapePoseLoop, sim: Simulator) -> None:
+    """One field step with the loop's image couplings computed from the current outputs."""
+    outs = (np.array([float(sim.output(f"shape/{s}")) for s in SHAPES]), sim.output("shape/translation"),
+            sim.output("shape/rotation"), sim.output("shape/scale"))
+    for name, value in loop.inputs(*outs).items():
+        sim.set_input(name, value)
+    sim.step()
+
+
+def _estimate(loop: ShapePoseLoop, sim: Simulator):
+    return loop.estimate(np.array([float(sim.activation(f"shape/{s}")) for s in SHAPES]),
+                         sim.output("shape/translation"), sim.activation("shape/rotation"),
+                         sim.activation("shape/scale"))
+
+
 def _run(loop: ShapePoseLoop, arch: Architecture, patch: np.ndarray, boost: float = 2.5, seconds: float = 2.5):
     sim = Simulator(arch, dt=DT, seed=0)
     loop.set_patch(patch)
     sim.set_input("shape/estimate_task", boost)
     for _ in range(int(seconds / DT)):
-        outs = (np.array([float(sim.output(f"shape/{s}")) for s in SHAPES]), sim.output("shape/translation"),
-                sim.output("shape/rotation"), sim.output("shape/scale"))
-        for name, value in loop.inputs(*outs).items():
-            sim.set_input(name, value)
-        sim.step()
-    est = loop.estimate(np.array([float(sim.activation(f"shape/{s}")) for s in SHAPES]), sim.output("shape/translation"),
-                        sim.activation("shape/rotation"), sim.activation("shape/scale"))
+        _step(loop, sim)
+    est = _estimate(loop, sim)
     return sim, est
 
 
@@ -87,13 +97,8 @@ def test_pose_tracks_a_turning_input(loop_and_arch) -> None:
     angles = np.concatenate([np.full(100, 20.0), np.linspace(20.0, 65.0, 50), np.full(75, 65.0)])
     for a in angles:
         loop.set_patch(shape_image("oblong", np.radians(a), 1.0))
-        outs = (np.array([float(sim.output(f"shape/{s}")) for s in SHAPES]), sim.output("shape/translation"),
-                sim.output("shape/rotation"), sim.output("shape/scale"))
-        for name, value in loop.inputs(*outs).items():
-            sim.set_input(name, value)
-        sim.step()
-    est = loop.estimate(np.array([float(sim.activation(f"shape/{s}")) for s in SHAPES]), sim.output("shape/translation"),
-                        sim.activation("shape/rotation"), sim.activation("shape/scale"))
+        _step(loop, sim)
+    est = _estimate(loop, sim)
     assert est.shape == "oblong"
     assert _angle_error(np.degrees(est.angle), 65.0, 180.0) <= 5.0
 
