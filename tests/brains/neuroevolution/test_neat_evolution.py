@@ -2,6 +2,7 @@
 
 import itertools
 import pickle
+from dataclasses import replace
 
 import neat
 import numpy as np
@@ -42,6 +43,16 @@ def test_neat_config_carries_the_paper_parameters():
     assert cfg.reproduction_config.survival_threshold == 0.2 and cfg.stagnation_config.max_stagnation == 15
 
 
+def test_click_wired_genomes_add_click_to_position_connections_only():
+    plain = neat_config(EvolutionConfig(neat=NeatParameters(pop_size=2)))
+    wired = neat_config(EvolutionConfig(neat=NeatParameters(pop_size=2, click_to_position=True)))
+    g_plain = neat.Population(plain).population
+    g_wired = neat.Population(wired).population
+    extra = {k for g in g_wired.values() for k in g.connections} - {k for g in g_plain.values() for k in g.connections}
+    a, b = wired.genome_config.input_keys[300], wired.genome_config.input_keys[301]  # after the 20×15 patch
+    assert extra == {(a, 0), (a, 1), (b, 0), (b, 1)}  # click (a, b) → X, Y
+
+
 @pytest.mark.sim
 def test_short_evolution_improves_and_resume_continues_exactly(tmp_path, evaluator):
     straight = Evolution(SMALL, tmp_path / "a", evaluator).run()
@@ -56,6 +67,19 @@ def test_short_evolution_improves_and_resume_continues_exactly(tmp_path, evaluat
     assert [h.mean_fitness for h in resumed] == mean  # bit-identical continuation
     net = GraspNetwork.load(tmp_path / "b" / "best_network.json")
     assert len(net.inputs) == 304 and net.metadata["target"] == "neat-cylinder"
+
+
+@pytest.mark.sim
+def test_the_curriculum_widens_the_target_spread_and_survives_a_resume(tmp_path, evaluator):
+    staged = replace(SMALL, generations=5, curriculum=(0.1, 1.0), curriculum_threshold=0.01,
+                     curriculum_window=2)  # any genome reaches 0.01: the stage moves on after 2 generations
+    straight = Evolution(staged, tmp_path / "a", evaluator).run()
+    assert [h.target_spread for h in straight] == [0.1, 0.1, 1.0, 1.0, 1.0]
+    Evolution(staged, tmp_path / "b", evaluator).run(3)  # "killed" in the second stage
+    resumed = Evolution(staged, tmp_path / "b", evaluator).run()
+    assert [(h.target_spread, h.mean_fitness) for h in resumed] == [(h.target_spread, h.mean_fitness) for h in straight]
+    with pytest.raises(NeatConfigError, match="curriculum"):
+        replace(SMALL, curriculum=(0.5, 0.2))
 
 
 def test_exported_network_computes_what_neat_computes(tmp_path):

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from grasplab.brains.neuroevolution.grasp_evaluation import (
     EvaluationConfig,
@@ -56,6 +57,43 @@ def test_an_obstacle_stops_the_approach_short_of_the_pose(evaluator):
     assert o.theta2_deg < 10.0
 
 
+def _palm_toward_target(evaluator, tilt_deg: float = 0.0, axis: int = 0) -> HandPose:
+    """A pose whose palm centre lies 15 cm from the target's centre, the palm normal
+    turned `tilt_deg` away from it about the hand's x (0) or y (1, the thumb's) axis."""
+    evaluator.arrange(LAYOUT)
+    centre = evaluator.world.data.xipos[evaluator.target_id].copy()
+    # palm toward +x, 10° down: a horizontal palm would sit past the carrier's pitch stop
+    face = frame_from_z_and_x(np.array([math.cos(0.17), 0, -math.sin(0.17)]), np.array([0, 0, 1.0]))
+    R = face @ Rotation.from_rotvec(math.radians(tilt_deg) * np.eye(3)[axis]).as_matrix()
+    palm = centre - 0.15 * face[:, 2]
+    d = evaluator.world.data
+    tcp_in_palm = (d.site_xmat[evaluator.palm_site].reshape(3, 3).T
+                   @ (d.site_xpos[evaluator.world.robot.tool_site_id] - d.site_xpos[evaluator.palm_site]))
+    return HandPose.from_quaternion(palm + R @ tcp_in_palm, mat_to_quat(R))
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize(("tilt", "axis"), [(0.0, 0), (20.0, 1), (20.0, 0), (-20.0, 0)])
+def test_palm_angles_are_those_of_the_open_hand(evaluator, tilt, axis):
+    """Eq. 15 on the open hand, where the angles follow from rigid geometry: V2 is the
+    palm normal turned back by the tilt, V1 the open thumb (in the palm plane). The
+    fingers close afterwards, and that must not change them."""
+    o = evaluator.evaluate(LAYOUT, _palm_toward_target(evaluator, tilt, axis))
+    assert o.closed  # the fingers did curl
+    evaluator.arrange(LAYOUT)  # the hand open again, to read the thumb in the palm frame
+    evaluator.park_hand()
+    d = evaluator.world.data
+    R_palm = d.site_xmat[evaluator.palm_site].reshape(3, 3)
+    v1 = R_palm.T @ (d.geom_xpos[evaluator.thumb_tip_geom] - d.site_xpos[evaluator.palm_site])
+    assert abs(v1[2]) < 1e-9  # the open thumb lies in the palm plane
+    v2 = Rotation.from_rotvec(-math.radians(tilt) * np.eye(3)[axis]).apply([0.0, 0.0, 1.0])
+    theta1 = math.degrees(math.acos(v1 @ v2 / np.linalg.norm(v1)))
+    assert o.theta2_deg == pytest.approx(abs(tilt), abs=0.3)
+    assert o.theta1_deg == pytest.approx(theta1, abs=0.3)
+    # facing the target or leaning toward the thumb: Fig. 7's θ ≈ 90°; otherwise outside the window
+    assert (85.0 <= o.theta_deg <= 95.0) == (tilt == 0.0 or (axis == 0 and tilt < 0))
+
+
 def test_same_layout_and_pose_give_the_same_outcome(evaluator):
     layout = shuffle(evaluator.scene, 7, 1)[0]
     pose = HandPose(np.r_[layout.xy[0] - [0.01, 0.0], 0.82], np.array([0, 0, 1.0]), 0.3)
@@ -78,6 +116,20 @@ def test_shuffle_places_objects_apart_deterministically():
         d = np.linalg.norm(layout.xy[:, None] - layout.xy[None], axis=-1)
         assert np.min(d[np.triu_indices(4, 1)]) > 0.08
         assert np.all((layout.xy[:, 0] >= 0.35) & (layout.xy[:, 0] <= 0.65))
+
+
+def test_a_target_spread_narrows_only_the_targets_placement():
+    cfg = SceneConfig.with_default_others("neat-cylinder")
+    narrow = shuffle(cfg, 3, 40, target_spread=0.1)
+    targets = np.array([layout.xy[0] for layout in narrow])
+    assert np.all(np.abs(targets[:, 0] - 0.5) <= 0.015 + 1e-12)  # x 0.35–0.65 → the central 3 cm
+    assert np.all(np.abs(targets[:, 1]) <= 0.025 + 1e-12)  # y ±0.25 → ±2.5 cm
+    others = np.concatenate([layout.xy[1:] for layout in narrow])
+    assert np.ptp(others[:, 1]) > 0.3  # the other objects still use the whole table
+    full = shuffle(cfg, 3, 5, target_spread=1.0)
+    assert all(np.array_equal(x.xy, y.xy) for x, y in zip(full, shuffle(cfg, 3, 5)))
+    with pytest.raises(NeatConfigError, match="target_spread"):
+        shuffle(cfg, 3, 1, target_spread=0.0)
 
 
 @pytest.mark.sim

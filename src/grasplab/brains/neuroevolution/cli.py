@@ -7,6 +7,7 @@ evaluators.open_evaluator, experiments.NeatGeneralization, drawing.draw_network)
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
 
@@ -14,7 +15,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from grasplab.errors import GrasplabError
+from grasplab.errors import GrasplabError, NeatConfigError
 
 app = typer.Typer(no_args_is_help=True, pretty_exceptions_enable=False)
 console, errors = Console(), Console(stderr=True)
@@ -39,6 +40,7 @@ def _run(directory: Path, config, generations: int | None, workers: int, ray_add
         c = s.best_components
         console.print(f"gen {s.generation:3d}  best {s.best_normalised:.3f} (f1 {c[0]:.3f} f2 {c[1]:.3f} "
                       f"f3 {c[2]:.3f} f4 {c[3]:.3f})  species {s.n_species}  nodes {s.best_nodes}  "
+                      f"spread {s.target_spread:g}  "
                       f"{s.wall_s:.1f} s  ({s.elapsed_s:.0f} s total)", highlight=False)
 
     with open_evaluator(config.simulator_spec(), workers, ray_address) as evaluator:  # type: ignore[attr-defined]
@@ -63,6 +65,19 @@ def evolve(
     seed: Annotated[int, typer.Option()] = 0,
     workers: Annotated[int, typer.Option(help="simulator processes (1 = in this process)")] = 1,
     ray_address: Annotated[str | None, typer.Option("--ray", help="Ray cluster address ('auto')")] = None,
+    click_wired: Annotated[bool, typer.Option(
+        "--click-wired/--no-click-wired", help="also wire the click inputs to the X, Y outputs at the start "
+        "(not in §5.2.2; for runs without the box)")] = False,
+    curriculum: Annotated[str, typer.Option(
+        help="incremental evolution (not in the paper): rising target spreads, e.g. 0.1,0.3,1 — the "
+        "target's centre is drawn from that share of the workspace")] = "",
+    curriculum_threshold: Annotated[float, typer.Option(
+        help="mean best normalised fitness over 5 generations that moves the curriculum on")] = 0.5,
+    mutate_power: Annotated[float, typer.Option(
+        help="σ of NEAT's weight and bias mutations (§6.2 gives none; neat-python's customary value is 0.5)")] = 0.1,
+    f3_eps: Annotated[float, typer.Option(
+        help="Algorithm 1's ε in mm (λ follows, so f3's maximum is unchanged); larger = a blocked "
+        "approach costs less f3")] = 10.0,
 ) -> None:
     """Evolve a grasp network with NEAT; checkpoints every generation (resume with `resume`)."""
     from grasplab.brains.neuroevolution.evolution import EvolutionConfig, NeatParameters
@@ -71,10 +86,18 @@ def evolve(
     from grasplab.brains.neuroevolution.training_scene import SceneConfig
 
     try:
+        try:
+            stages = tuple(float(v) for v in curriculum.split(",")) if curriculum.strip() else ()
+        except ValueError:
+            raise NeatConfigError(f"--curriculum must be comma-separated numbers, got {curriculum!r}") from None
+        fitness = FitnessConfig(components=components)
+        fitness = replace(fitness, eps=f3_eps, lam=f3_eps * fitness.term_max(3))
         config = EvolutionConfig(scene=SceneConfig.with_default_others(target),
-                                 neat=NeatParameters(pop_size=population), inputs=InputConfig(bounding_box=bbox),
-                                 fitness=FitnessConfig(components=components), generations=generations,
-                                 trials=trials, seed=seed)
+                                 neat=NeatParameters(pop_size=population, click_to_position=click_wired,
+                                                     weight_mutate_power=mutate_power, bias_mutate_power=mutate_power),
+                                 inputs=InputConfig(bounding_box=bbox), fitness=fitness,
+                                 generations=generations, trials=trials, seed=seed, curriculum=stages,
+                                 curriculum_threshold=curriculum_threshold)
         _run(out, config, None, workers, ray_address)
     except GrasplabError as exc:
         _fail(exc)

@@ -59,7 +59,7 @@ GraspJob = tuple[int, np.ndarray]  # (scene index, 7-D pose)
 
 
 class Evaluator(Protocol):
-    def shuffle(self, seed: int, n_scenes: int) -> None: ...
+    def shuffle(self, seed: int, n_scenes: int, target_spread: float = 1.0) -> None: ...
     def get_info(self, index: int) -> SceneObservation: ...
     def evaluate(self, jobs: list[GraspJob]) -> list[GraspOutcome]: ...
     def close(self) -> None: ...
@@ -71,8 +71,8 @@ class SerialEvaluator:
     def __init__(self, spec: SimulatorSpec) -> None:
         self.simulator = spec.build()
 
-    def shuffle(self, seed: int, n_scenes: int) -> None:
-        self.simulator.shuffle(seed, n_scenes)
+    def shuffle(self, seed: int, n_scenes: int, target_spread: float = 1.0) -> None:
+        self.simulator.shuffle(seed, n_scenes, target_spread)
 
     def get_info(self, index: int) -> SceneObservation:
         return self.simulator.get_info(index)
@@ -195,7 +195,7 @@ class ProcessPoolEvaluator:
         self.spec, self.chunk_size, self.prefetch, self.new_session = spec, chunk_size, prefetch, new_session
         self.job_timeout, self.max_retries, self.start_timeout = job_timeout, max_retries, start_timeout
         self._context = mp.get_context("spawn")  # a fresh interpreter: no inherited GL/MuJoCo state
-        self._shuffle: tuple[int, int] | None = None
+        self._shuffle: tuple[int, int, float] | None = None
         self._observations: dict[int, SceneObservation] = {}  # this shuffle's rendered scenes
         self.restarts = 0
         self.workers = [self._start() for _ in range(n_workers)]
@@ -211,12 +211,12 @@ class ProcessPoolEvaluator:
         self.restarts += 1
         self.workers[index] = self._start()
 
-    def shuffle(self, seed: int, n_scenes: int) -> None:
-        self._shuffle = (seed, n_scenes)
+    def shuffle(self, seed: int, n_scenes: int, target_spread: float = 1.0) -> None:
+        self._shuffle = (seed, n_scenes, target_spread)
         self._observations = {}
         for i, worker in enumerate(self.workers):
             try:
-                worker.call("shuffle", seed, n_scenes, timeout=self.job_timeout)
+                worker.call("shuffle", *self._shuffle, timeout=self.job_timeout)
             except (TimeoutError, EOFError, OSError):
                 self._restart(i)  # the new worker is shuffled as it starts
 

@@ -43,14 +43,16 @@ from grasplab.brains.neuroevolution.fitness import (
     mean_terms,
 )
 from grasplab.brains.neuroevolution.grasp_evaluation import EvaluationConfig
-from grasplab.brains.neuroevolution.inputs import InputConfig, network_inputs
+from grasplab.brains.neuroevolution.inputs import CLICK_INPUTS, InputConfig, network_inputs
 from grasplab.brains.neuroevolution.network import GraspNetwork
 from grasplab.brains.neuroevolution.outputs import N_OUTPUTS, OutputConfig
 from grasplab.brains.neuroevolution.training_scene import SceneConfig
 from grasplab.errors import CheckpointError, NeatConfigError, PoseOutOfWorkspaceError
 
 CHECKPOINT_FORMAT = "grasplab-neat-checkpoint"
-CHECKPOINT_VERSION = 1
+# 2: eq. 15's angles are measured on the open hand from the palm centre (version 1
+# measured them after closing from the TCP, so its fitness values mean something else).
+CHECKPOINT_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -68,10 +70,19 @@ class NeatParameters:
     num_hidden: int = 1  # §5.2.2 / §6.4: inputs fully connected to one hidden node
     elitism: int = 1
     weight_mutate_rate: float = 0.8  # neat-python's customary values (§6.2 gives none)
-    weight_mutate_power: float = 0.5
+    # σ of the weight and bias perturbations; §6.2 gives none. neat-python's customary
+    # 0.5 moves a box-relative hand position by up to ~10 cm per mutation (steep sigmoid
+    # outputs), which kept the cylinder's best fitness from climbing; 0.1 lets it refine
+    # a grasp (docs/neuroevolution.md: 0.82 within 9 min against a 0.71 maximum).
+    weight_mutate_power: float = 0.1
+    bias_mutate_power: float = 0.1
     # Small initial weights: with 304 inputs and NEAT's steep sigmoid, N(0, 1) weights
     # saturate every node and start all poses at the box corners (measured: slower learning).
     weight_init_stdev: float = 0.1
+    # Not in §5.2.2: also wire the click (a, b) straight to the X, Y outputs at the start.
+    # Without the box the click is the only precise cue to where the target is, and in the
+    # start topology it is 2 of the 304 terms summed by the one hidden node.
+    click_to_position: bool = False
 
     def __post_init__(self) -> None:
         checks = {"pop_size": self.pop_size >= 2, "num_hidden": self.num_hidden >= 0,
@@ -80,6 +91,7 @@ class NeatParameters:
                   "excess_disjoint_coefficient": self.excess_disjoint_coefficient >= 0,
                   "weight_coefficient": self.weight_coefficient >= 0,
                   "weight_mutate_power": self.weight_mutate_power >= 0,
+                  "bias_mutate_power": self.bias_mutate_power >= 0,
                   "weight_init_stdev": self.weight_init_stdev >= 0}
         for name in ("survival_threshold", "node_add_prob", "conn_add_prob", "weight_mutate_rate"):
             checks[name] = 0.0 <= getattr(self, name) <= 1.0
@@ -100,11 +112,28 @@ class EvolutionConfig:
     trials: int = 5  # §6.1: each network evaluated over five randomised trials
     seed: int = 0
     fixed_scenes: bool = False  # True: every generation sees generation 0's scenes (a fixed task)
+    # Not in the paper: incremental evolution. The target's centre is drawn from the
+    # central `curriculum[k]` of the workspace, and the run moves to stage k + 1 when
+    # the best genome's normalised fitness, averaged over `curriculum_window`
+    # generations, reaches `curriculum_threshold`. () = the whole workspace throughout.
+    curriculum: tuple[float, ...] = ()
+    curriculum_threshold: float = 0.5
+    curriculum_window: int = 5
 
     def __post_init__(self) -> None:
         if self.generations < 0 or self.trials < 1:
             raise NeatConfigError(f"evolution needs generations >= 0 and trials >= 1, got "
                                   f"{self.generations}, {self.trials}")
+        stages = tuple(self.curriculum)
+        if stages and (any(not 0.0 < s <= 1.0 for s in stages) or list(stages) != sorted(stages)
+                       or stages[-1] != 1.0):
+            raise NeatConfigError(f"curriculum must be rising target spreads in (0, 1] ending at 1.0, got {stages}")
+        if not 0.0 < self.curriculum_threshold <= 1.0 or self.curriculum_window < 1:
+            raise NeatConfigError(f"curriculum threshold must be in (0, 1] and window >= 1, got "
+                                  f"{self.curriculum_threshold}, {self.curriculum_window}")
+
+    def target_spread(self, stage: int) -> float:
+        return self.curriculum[stage] if self.curriculum else 1.0
 
     def simulator_spec(self) -> SimulatorSpec:
         return SimulatorSpec(self.scene, self.evaluation, self.inputs)
@@ -135,13 +164,28 @@ class EvolutionConfig:
                     raise NeatConfigError(f"unknown {key} config keys: {', '.join(sorted(bad))}")
                 kwargs[key] = parts[key](**{k: tuple(v) if isinstance(v, list) else v for k, v in value.items()})
             else:
-                kwargs[key] = value
+                kwargs[key] = tuple(value) if isinstance(value, list) else value
         return cls(**kwargs)
+
+
+class ClickWiredGenome(neat.DefaultGenome):
+    """§5.2.2's start topology plus connections from the click inputs (a, b) to the X, Y outputs."""
+
+    def configure_new(self, config: Any) -> None:
+        super().configure_new(config)
+        click = config.input_keys[CLICK_INPUTS]
+        for input_id in click:
+            for output_id in config.output_keys[:2]:
+                innovation = config.innovation_tracker.get_innovation_number(input_id, output_id,
+                                                                             "initial_connection")
+                connection = self.create_connection(config, input_id, output_id, innovation)
+                self.connections[connection.key] = connection
 
 
 def neat_config(config: EvolutionConfig) -> neat.Config:
     """A neat-python Config with §6.2's parameters (written to a temp file: its only input)."""
     p = config.neat
+    genome_type = ClickWiredGenome if p.click_to_position else neat.DefaultGenome
     text = f"""[NEAT]
 fitness_criterion = max
 fitness_threshold = 1e30
@@ -149,7 +193,7 @@ pop_size = {p.pop_size}
 reset_on_extinction = True
 no_fitness_termination = True
 
-[DefaultGenome]
+[{genome_type.__name__}]
 num_inputs = {config.inputs.n_inputs}
 num_outputs = {N_OUTPUTS}
 num_hidden = {p.num_hidden}
@@ -172,7 +216,7 @@ bias_init_stdev = 1.0
 bias_init_type = gaussian
 bias_max_value = 30.0
 bias_min_value = -30.0
-bias_mutate_power = 0.5
+bias_mutate_power = {p.bias_mutate_power}
 bias_mutate_rate = 0.7
 bias_replace_rate = 0.1
 response_init_mean = 1.0
@@ -213,7 +257,7 @@ min_species_size = 2
     try:
         with os.fdopen(fd, "w") as f:
             f.write(text)
-        return neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
+        return neat.Config(genome_type, neat.DefaultReproduction, neat.DefaultSpeciesSet,
                            neat.DefaultStagnation, path)
     finally:
         os.unlink(path)
@@ -293,12 +337,15 @@ class GenerationStats:
     force_closure_rate: float
     wall_s: float
     elapsed_s: float  # since the run started (sum over resumes)
+    target_spread: float = 1.0  # the curriculum stage's share of the workspace
 
 
 def evaluate_population(genomes: list[tuple[int, Any]], neat_cfg: neat.Config, config: EvolutionConfig,
-                        evaluator: Evaluator, generation: int) -> tuple[dict[int, FitnessTerms], dict[str, int]]:
+                        evaluator: Evaluator, generation: int,
+                        target_spread: float = 1.0) -> tuple[dict[int, FitnessTerms], dict[str, int]]:
     """One generation's fitness: shuffle once, render each scene once, simulate every pose."""
-    evaluator.shuffle(generation_seed(config.seed, 0 if config.fixed_scenes else generation), config.trials)
+    evaluator.shuffle(generation_seed(config.seed, 0 if config.fixed_scenes else generation), config.trials,
+                      target_spread)
     observations = [evaluator.get_info(i) for i in range(config.trials)]
     inputs = [network_inputs(o, config.inputs) for o in observations]
     jobs, owners = [], []
@@ -346,6 +393,7 @@ class Evolution:
         self.best_genome: Any = None
         self.best_terms: FitnessTerms | None = None
         self.window_best: tuple[Any, FitnessTerms, int] | None = None  # since the last snapshot
+        self.stage = 0  # curriculum stage
         checkpoint = self.directory / "checkpoint.pkl"
         if checkpoint.exists():
             self._restore(checkpoint)
@@ -372,7 +420,9 @@ class Evolution:
         t0 = time.monotonic()
         pop = self.population
         genomes = list(pop.population.items())
-        terms, counts = evaluate_population(genomes, self.neat_config, self.config, self.evaluator, pop.generation)
+        spread = self.config.target_spread(self.stage)
+        terms, counts = evaluate_population(genomes, self.neat_config, self.config, self.evaluator, pop.generation,
+                                            spread)
         for key, genome in genomes:
             genome.fitness = terms[key].total
         best_key, best = max(genomes, key=lambda kg: kg[1].fitness)
@@ -397,15 +447,26 @@ class Evolution:
             best_nodes=len(best.nodes), best_connections=sum(c.enabled for c in best.connections.values()),
             evaluations=counts["evaluations"], failed_evaluations=counts["failed"],
             force_closure_rate=counts["force_closures"] / max(1, counts["evaluations"]),
-            wall_s=round(wall, 3), elapsed_s=round(self.elapsed, 3))
+            wall_s=round(wall, 3), elapsed_s=round(self.elapsed, 3), target_spread=spread)
         self._reproduce()
         stats.wall_s = round(time.monotonic() - t0, 3)
         self.history.append(stats)
+        self._advance_curriculum()
         if self.snapshot_policy and self.snapshot_policy.due(
                 stats.generation, stats.elapsed_s, self.snapshots[-1] if self.snapshots else None):
             self._keep_snapshot()
         self._save()
         return stats
+
+    def _advance_curriculum(self) -> None:
+        """Widen the target's spread once this stage's recent best fitness is high enough."""
+        cfg = self.config
+        if self.stage + 1 >= len(cfg.curriculum):
+            return
+        recent = [h.best_normalised for h in self.history[-cfg.curriculum_window:]
+                  if h.target_spread == cfg.curriculum[self.stage]]
+        if len(recent) == cfg.curriculum_window and float(np.mean(recent)) >= cfg.curriculum_threshold:
+            self.stage += 1
 
     def snapshot(self) -> Snapshot:
         """Keep the best-so-far network of the last evaluated generation now (idempotent)."""
@@ -454,7 +515,8 @@ class Evolution:
                  "best_genome": self.best_genome, "best_terms": self.best_terms,
                  "history": [asdict(h) for h in self.history], "elapsed": self.elapsed,
                  "snapshots": [asdict(s) for s in self.snapshots], "window_best": self.window_best,
-                 "snapshot_keep": self.snapshot_policy.keep if self.snapshot_policy else None}
+                 "snapshot_keep": self.snapshot_policy.keep if self.snapshot_policy else None,
+                 "stage": self.stage}
         self.directory.mkdir(parents=True, exist_ok=True)
         _atomic_write(self.directory / "checkpoint.pkl", pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
         _atomic_write(self.directory / "history.json",
@@ -482,6 +544,7 @@ class Evolution:
         # absent from checkpoints written before snapshots existed
         self.snapshots = [Snapshot(**s) for s in state.get("snapshots", [])]
         self.window_best = state.get("window_best")
+        self.stage = int(state.get("stage", 0))
         kept = state.get("snapshot_keep")
         if self.snapshots and self.snapshot_policy and kept != self.snapshot_policy.keep:
             raise CheckpointError(f"{path} keeps {kept} snapshots; this run asks for {self.snapshot_policy.keep}")

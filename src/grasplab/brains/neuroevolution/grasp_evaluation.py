@@ -14,7 +14,11 @@ measures the grasp. Here, on a floating hand in MuJoCo:
    the hand; the object may move;
 4. **measure** – grasplab.quality on the hand–target contacts (epsilon, GraspIt!'s
    −1 when not in force closure), S (the TCP after closing), the distances Dist_t,
-   Dist_o of Algorithm 1, and the palm angles θ1, θ2 of eq. 15;
+   Dist_o of Algorithm 1, and the palm angles θ1, θ2 of eq. 15. The angles are taken
+   at the end of the approach, before closing, with V2 from the palm centre (Fig. 7's
+   caption): the open thumb lies in the palm plane, so θ1 + θ2 = 90° exactly when the
+   palm faces the object (or leans toward the thumb), which is what f4 rewards (after
+   closing, the curled thumb would shift θ1 by an amount set by the object's size);
 5. optionally **lift** – the carrier rises `lift_height` and the target must follow.
 
 A closing is skipped (an exact shortcut: nothing can change) when the target lies
@@ -73,8 +77,8 @@ class GraspOutcome:
     final: np.ndarray  # S: the TCP after approach and closing
     target: np.ndarray  # O: the selected object's centre of mass at the layout
     others: np.ndarray  # (k, 3) A_j: the other objects' centres of mass at the layout
-    theta1_deg: float  # eq. 15: angle(palm centre → thumb tip, hand → target centre)
-    theta2_deg: float  # eq. 15: angle(hand → target centre, palm normal)
+    theta1_deg: float  # eq. 15: angle(palm centre → thumb tip, palm centre → target centre), open hand
+    theta2_deg: float  # eq. 15: angle(palm centre → target centre, palm normal), open hand
     blocked: bool  # the approach stopped short of P
     closed: bool  # physics closing ran (False: target out of reach, or blocked at the start)
     lifted: bool | None  # lift test result; None when not run
@@ -206,6 +210,7 @@ class GraspEvaluator:
         self.kinematics.joints(pose, clamp_orientation=True)  # outside the workspace → error now
         q, blocked, blocked_at_start = self._approach(pose)
         mujoco.mj_forward(m, d)
+        theta1, theta2 = self._palm_angles(centres[0])
         tcp = d.site_xpos[w.robot.tool_site_id]
         in_reach = np.linalg.norm(centres[0] - tcp) <= cfg.hand_reach + self.target_radius
         closed = bool(in_reach and not blocked_at_start)
@@ -218,16 +223,20 @@ class GraspEvaluator:
         else:
             quality = NO_GRASP
         final = d.site_xpos[w.robot.tool_site_id].copy()
-        R_tcp = d.site_xmat[w.robot.tool_site_id].reshape(3, 3)
-        palm = d.site_xpos[self.palm_frame_site]
-        v1 = d.geom_xpos[self.thumb_tip_geom] - palm
-        v2 = centres[0] - final
-        theta1, theta2 = _angle_deg(v1, v2), _angle_deg(v2, R_tcp[:, 2])
         if cfg.lift_height > 0:
             lifted = bool(closed and self._lift(q))
         return GraspOutcome(quality=quality, predicted=pose.position.copy(), final=final,
                             target=centres[0], others=centres[1:], theta1_deg=theta1,
                             theta2_deg=theta2, blocked=blocked, closed=bool(closed), lifted=lifted)
+
+    def _palm_angles(self, target_centre: np.ndarray) -> tuple[float, float]:
+        """Eq. 15 on the open hand: θ1 = ∠(palm → thumb tip, palm → target),
+        θ2 = ∠(palm → target, palm normal)."""
+        d = self.world.data
+        palm = d.site_xpos[self.palm_frame_site]
+        normal = d.site_xmat[self.world.robot.tool_site_id].reshape(3, 3)[:, 2]
+        v2 = target_centre - palm
+        return _angle_deg(d.geom_xpos[self.thumb_tip_geom] - palm, v2), _angle_deg(v2, normal)
 
     def _step(self, n: int) -> None:
         m, d = self.world.model, self.world.data

@@ -20,6 +20,7 @@ from grasplab.errors import NeatConfigError, PerceptionError
 
 RESOLUTIONS = ((20, 15), (40, 30), (80, 60))  # §6.1 (columns, rows)
 N_EXTRA_INPUTS = 4  # click a, b; object scale width, height
+CLICK_INPUTS = slice(-N_EXTRA_INPUTS, -N_EXTRA_INPUTS + 2)  # where (a, b) sit in the input vector
 
 
 @dataclass(frozen=True)

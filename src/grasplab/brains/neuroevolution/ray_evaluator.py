@@ -30,8 +30,8 @@ class _SimulatorActor:
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
         self.simulator = spec.build()
 
-    def shuffle(self, seed: int, n_scenes: int) -> int:
-        return len(self.simulator.shuffle(seed, n_scenes))
+    def shuffle(self, seed: int, n_scenes: int, target_spread: float = 1.0) -> int:
+        return len(self.simulator.shuffle(seed, n_scenes, target_spread))
 
     def get_info(self, index: int) -> SceneObservation:
         return self.simulator.get_info(index)
@@ -61,7 +61,7 @@ class RayEvaluator:
         self._actor_class = ray.remote(num_cpus=num_cpus_per_actor, max_restarts=0)(_SimulatorActor)
         self.spec, self.chunk_size = spec, chunk_size
         self.job_timeout, self.max_retries = job_timeout, max_retries
-        self._shuffle: tuple[int, int] | None = None
+        self._shuffle: tuple[int, int, float] | None = None
         self.restarts = 0
         self.actors = [self._start() for _ in range(n_actors)]
 
@@ -80,9 +80,9 @@ class RayEvaluator:
         """The Ray node each actor runs on."""
         return self._ray.get([a.node.remote() for a in self.actors], timeout=self.job_timeout)
 
-    def shuffle(self, seed: int, n_scenes: int) -> None:
-        self._shuffle = (seed, n_scenes)
-        refs = [a.shuffle.remote(seed, n_scenes) for a in self.actors]
+    def shuffle(self, seed: int, n_scenes: int, target_spread: float = 1.0) -> None:
+        self._shuffle = (seed, n_scenes, target_spread)
+        refs = [a.shuffle.remote(*self._shuffle) for a in self.actors]
         for i, ref in enumerate(refs):
             try:
                 self._ray.get(ref, timeout=self.job_timeout)

@@ -91,9 +91,9 @@ class GraspSimulator:
     def world(self) -> World:
         return self.evaluator.world
 
-    def shuffle(self, seed: int, n_scenes: int) -> list[SceneLayout]:
-        """cmd_shuffle: this generation's layouts."""
-        self.layouts = shuffle(self.scene, seed, n_scenes)
+    def shuffle(self, seed: int, n_scenes: int, target_spread: float = 1.0) -> list[SceneLayout]:
+        """cmd_shuffle: this generation's layouts (the target within `target_spread` of the workspace)."""
+        self.layouts = shuffle(self.scene, seed, n_scenes, target_spread)
         return self.layouts
 
     def layout(self, index: int) -> SceneLayout:

@@ -82,14 +82,27 @@ def footprint_radius(model: str) -> float:
     return float(np.max(np.hypot(*np.meshgrid([lo[0], hi[0]], [lo[1], hi[1]]))))
 
 
+def _spread(lo_hi: tuple[float, float], fraction: float) -> tuple[float, float]:
+    """The central `fraction` of a range."""
+    if fraction == 1.0:
+        return lo_hi  # exactly, so full-spread layouts do not depend on rounding
+    centre, half = (lo_hi[0] + lo_hi[1]) / 2.0, (lo_hi[1] - lo_hi[0]) / 2.0
+    return centre - fraction * half, centre + fraction * half
+
+
 def random_layout(config: SceneConfig, rng: np.random.Generator, index: int = 0,
-                  max_tries: int = 200) -> SceneLayout:
-    """Objects at uniform random non-overlapping positions and yaws in the workspace."""
+                  max_tries: int = 200, target_spread: float = 1.0) -> SceneLayout:
+    """Objects at uniform random non-overlapping positions and yaws in the workspace;
+    the target's centre within the central `target_spread` of each range."""
+    if not 0.0 < target_spread <= 1.0:
+        raise NeatConfigError(f"target_spread must be in (0, 1], got {target_spread}")
     radii = [footprint_radius(m) for m in config.models]
+    target_ranges = (_spread(config.x_range, target_spread), _spread(config.y_range, target_spread))
     xy: list[np.ndarray] = []
-    for r in radii:
+    for k, r in enumerate(radii):
+        x_range, y_range = target_ranges if k == 0 else (config.x_range, config.y_range)
         for _ in range(max_tries):
-            p = np.array([rng.uniform(*config.x_range), rng.uniform(*config.y_range)])
+            p = np.array([rng.uniform(*x_range), rng.uniform(*y_range)])
             if all(np.linalg.norm(p - q) >= r + rq + MIN_GAP for q, rq in zip(xy, radii)):
                 xy.append(p)
                 break
@@ -100,7 +113,7 @@ def random_layout(config: SceneConfig, rng: np.random.Generator, index: int = 0,
     return SceneLayout(xy=np.array(xy), yaw=yaw, click_seed=int(rng.integers(2**31)), index=index)
 
 
-def shuffle(config: SceneConfig, seed: int, n_scenes: int) -> list[SceneLayout]:
+def shuffle(config: SceneConfig, seed: int, n_scenes: int, target_spread: float = 1.0) -> list[SceneLayout]:
     """Fig. 8's cmd_shuffle: the `n_scenes` layouts of one generation, from one seed."""
     rng = np.random.default_rng(seed)
-    return [random_layout(config, rng, i) for i in range(n_scenes)]
+    return [random_layout(config, rng, i, target_spread=target_spread) for i in range(n_scenes)]
