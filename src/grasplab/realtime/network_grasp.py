@@ -60,7 +60,7 @@ def sense_network_pose(world: World, network: GraspNetwork, target: str,
                       network.input_config)
     finally:
         camera.close()
-    return network.pose(network_inputs(obs, network.input_config), obs.box_origin_xy)
+    return network.pose(network_inputs(obs, network.input_config), obs.origin_xy)
 
 
 def _reachable(wm: WbcModel, data: mujoco.MjData, p_pre: np.ndarray, p: np.ndarray,

@@ -109,11 +109,11 @@ class NetworkPoseSource:
     def network_pose(self) -> HandPose:
         """The network's 7-D output for the sensed input (floating hand's TCP pose)."""
         return self.network.pose(network_inputs(self.network_obs, self.network.input_config),
-                                 self.network_obs.box_origin_xy)
+                                 self.network_obs.origin_xy)
 
     def _object_p(self, obs: GraspObservation) -> np.ndarray:
         # Where the network was told to look: the bounding box's table point (Δx, Δy).
-        return np.array([*self.network_obs.box_origin_xy, obs.table_z])
+        return np.array([*self.network_obs.origin_xy, obs.table_z])
 
     def coarse(self, obs: GraspObservation) -> Estimate:
         pose = self.network_pose()

@@ -31,8 +31,6 @@ def constant_network(outputs: np.ndarray) -> GraspNetwork:
     return GraspNetwork(tuple(range(-1, -INPUTS.n_inputs - 1, -1)), tuple(range(7)), nodes, (), INPUTS, OUTPUTS, {})
 
 
-@pytest.mark.sim
-
 def _box_origin_seen_from_parked_hand(world: World) -> tuple[float, float]:
     """The box's table point (Δx, Δy) the brain's camera sees with the hand parked up;
     the world is reset afterwards."""
@@ -41,11 +39,13 @@ def _box_origin_seen_from_parked_hand(world: World) -> tuple[float, float]:
     world.robot.set_arm_qpos(world.data, parked)
     mujoco.mj_forward(world.model, world.data)
     camera = RGBDCamera(world.model, world.data, "kinect", shadows=False)
-    dx, dy = observe(world, camera, world.object(TARGET).body_id, 0, INPUTS).box_origin_xy
+    dx, dy = observe(world, camera, world.object(TARGET).body_id, 0, INPUTS).origin_xy
     camera.close()
     world.reset()
     return dx, dy
 
+
+@pytest.mark.sim
 def test_a_network_pose_on_the_cylinder_is_grasped_and_lifted_under_the_shared_protocol():
     scene = SceneConfig(target="neat-cylinder")
     world = World(scene.spec())

@@ -100,3 +100,24 @@ def test_jobs_that_keep_failing_raise_instead_of_scoring(cylinder_spec):
             p.evaluate(jobs(8, 3))
     with pytest.raises(NeatConfigError):
         ProcessPoolEvaluator(cylinder_spec, n_workers=0)
+
+
+@pytest.mark.sim
+def test_without_a_box_the_origin_is_the_clicked_point_on_the_target():
+    """The clicked pixel back-projected with its depth lies on the target: within its
+    footprint radius of the centre in xy (the click is a random visible pixel)."""
+    from grasplab.brains.neuroevolution.evaluators import SimulatorSpec
+    from grasplab.brains.neuroevolution.inputs import InputConfig
+    from grasplab.brains.neuroevolution.training_scene import SceneConfig, footprint_radius
+
+    scene = SceneConfig.with_default_others("neat-mug")
+    simulator = SimulatorSpec(scene, inputs=InputConfig(click_origin=True)).build()
+    try:
+        layouts = simulator.shuffle(4, 6)
+        for i, layout in enumerate(layouts):
+            origin = np.array(simulator.get_info(i).origin_xy)
+            assert np.linalg.norm(origin - layout.xy[0]) <= footprint_radius("neat-mug") + 0.005
+    finally:
+        simulator.close()
+    with pytest.raises(NeatConfigError, match="click_origin"):
+        InputConfig(click_origin=True, bounding_box=True)

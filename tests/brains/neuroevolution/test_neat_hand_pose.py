@@ -78,7 +78,7 @@ def test_outputs_map_onto_the_workspace_and_the_box():
     hi = outputs_to_pose(np.array([1, 1, 1, 0.5, 0.5, 0.0, 0.5]), cfg)
     np.testing.assert_allclose(hi.position, [0.70, 0.30, 1.05])
     np.testing.assert_allclose(hi.axis, [0, 0, -1])
-    boxed = outputs_to_pose(np.array([0.5, 1.0, 0.5, 1, 1, 1, 0.0]), cfg, box_origin_xy=(0.42, -0.1))
+    boxed = outputs_to_pose(np.array([0.5, 1.0, 0.5, 1, 1, 1, 0.0]), cfg, origin_xy=(0.42, -0.1))
     np.testing.assert_allclose(boxed.position[:2], [0.42, -0.1 + 0.08])  # §5.1.3 offset Δx, Δy
     centred = outputs_to_pose(np.full(7, 0.5), cfg)  # zero axis → identity rotation
     assert centred.angle == 0.0

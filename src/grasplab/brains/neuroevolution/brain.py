@@ -98,7 +98,7 @@ class NeatBrain:
             obs = observe(w, camera, w.object(ctx.target).body_id, self.seed, self.network.input_config)
         finally:
             camera.close()
-        pose = self.network.pose(network_inputs(obs, self.network.input_config), obs.box_origin_xy)
+        pose = self.network.pose(network_inputs(obs, self.network.input_config), obs.origin_xy)
         ctx.metrics["neat_pose"] = [round(float(v), 5) for v in pose.as_vector()]
         return pose
 

@@ -65,6 +65,9 @@ def evolve(
     seed: Annotated[int, typer.Option()] = 0,
     workers: Annotated[int, typer.Option(help="simulator processes (1 = in this process)")] = 1,
     ray_address: Annotated[str | None, typer.Option("--ray", help="Ray cluster address ('auto')")] = None,
+    click_origin: Annotated[bool, typer.Option(
+        "--click-origin/--no-click-origin", help="without the box: X, Y relative to the clicked point "
+        "(its depth back-projected) instead of spanning the workspace")] = False,
     click_wired: Annotated[bool, typer.Option(
         "--click-wired/--no-click-wired", help="also wire the click inputs to the X, Y outputs at the start "
         "(not in §5.2.2; for runs without the box)")] = False,
@@ -95,7 +98,7 @@ def evolve(
         config = EvolutionConfig(scene=SceneConfig.with_default_others(target),
                                  neat=NeatParameters(pop_size=population, click_to_position=click_wired,
                                                      weight_mutate_power=mutate_power, bias_mutate_power=mutate_power),
-                                 inputs=InputConfig(bounding_box=bbox), fitness=fitness,
+                                 inputs=InputConfig(bounding_box=bbox, click_origin=click_origin), fitness=fitness,
                                  generations=generations, trials=trials, seed=seed, curriculum=stages,
                                  curriculum_threshold=curriculum_threshold)
         _run(out, config, None, workers, ray_address)

@@ -354,7 +354,7 @@ def evaluate_population(genomes: list[tuple[int, Any]], neat_cfg: neat.Config, c
         net = GraspNetwork.from_genome(genome, neat_cfg, config.inputs, config.outputs)
         for i, (x, obs) in enumerate(zip(inputs, observations)):
             try:
-                pose = net.pose(x, obs.box_origin_xy)
+                pose = net.pose(x, obs.origin_xy)
             except PoseOutOfWorkspaceError:
                 invalid += 1  # NaN output: the trial scores 0, counted in the stats
                 owners.append((key, None))
@@ -467,6 +467,7 @@ class Evolution:
                   if h.target_spread == cfg.curriculum[self.stage]]
         if len(recent) == cfg.curriculum_window and float(np.mean(recent)) >= cfg.curriculum_threshold:
             self.stage += 1
+            self.best_genome = self.best_terms = None  # the best network is the best on the current task
 
     def snapshot(self) -> Snapshot:
         """Keep the best-so-far network of the last evaluated generation now (idempotent)."""

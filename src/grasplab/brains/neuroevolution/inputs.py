@@ -29,6 +29,11 @@ class InputConfig:
     bounding_box: bool = False  # §5.1.3
     box_size: tuple[int, int] = (160, 120)  # px; §5.1.3: "all the computed bounding boxes have the same size"
     depth_range: tuple[float, float] = (0.8, 2.0)  # m mapped to [0, 1]; no return = 1 (far)
+    # Without a box: X, Y relative to the clicked point (its depth pixel back-projected),
+    # as the box's are relative to the box (§5.1.3). Paper 002 §6.6 on the real robot:
+    # "The depth data at that point is used to calculate the approximate position of the
+    # object to be grasped." False: X, Y span the whole workspace.
+    click_origin: bool = False
 
     def __post_init__(self) -> None:
         if tuple(self.resolution) not in RESOLUTIONS:
@@ -36,6 +41,8 @@ class InputConfig:
         near, far = self.depth_range
         if not 0 <= near < far:
             raise NeatConfigError(f"input depth_range must be 0 <= near < far, got {self.depth_range}")
+        if self.click_origin and self.bounding_box:
+            raise NeatConfigError("click_origin is for networks without a bounding box (the box sets the origin)")
         bw, bh = self.box_size
         if bw % self.resolution[0] or bh % self.resolution[1] or bw <= 0 or bh <= 0:
             raise NeatConfigError(f"bounding box {self.box_size} px must be a positive multiple of "
@@ -56,7 +63,9 @@ class SceneObservation:
     target_extent: tuple[int, int, int, int]  # u0, v0, u1, v1 of the target's pixels (inclusive)
     target_centre_px: tuple[float, float]  # the target centre projected into the image
     box: tuple[int, int, int, int]  # u0, v0, width, height of the automatic bounding box
-    box_origin_xy: tuple[float, float]  # world xy where the box centre's ray meets the table (Δx, Δy)
+    # world xy the X, Y outputs are relative to: with a box, where the box centre's ray
+    # meets the table (Δx, Δy); without, the clicked point
+    origin_xy: tuple[float, float]
 
 
 def bounding_box(centre_px: tuple[float, float], image_size: tuple[int, int],

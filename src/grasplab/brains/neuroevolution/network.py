@@ -84,9 +84,10 @@ class GraspNetwork:
             values[node] = _ACTIVATIONS.get(spec["activation"])(spec["bias"] + spec["response"] * s)
         return np.array([values[k] for k in self.outputs])
 
-    def pose(self, x: np.ndarray, box_origin_xy: tuple[float, float] | None = None) -> HandPose:
+    def pose(self, x: np.ndarray, origin_xy: tuple[float, float] | None = None) -> HandPose:
         return outputs_to_pose(self.activate(x), self.output_config,
-                               box_origin_xy if self.input_config.bounding_box else None)
+                               origin_xy if self.input_config.bounding_box or self.input_config.click_origin
+                               else None)
 
     # -- files ------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

@@ -39,7 +39,7 @@ class OutputConfig:
 
 
 def outputs_to_pose(outputs: np.ndarray, config: OutputConfig,
-                    box_origin_xy: tuple[float, float] | None = None) -> HandPose:
+                    origin_xy: tuple[float, float] | None = None) -> HandPose:
     """Map 7 outputs in [0, 1] to a `HandPose` (box offset applied when given)."""
     o = np.asarray(outputs, dtype=float)
     if o.shape != (N_OUTPUTS,):
@@ -47,12 +47,12 @@ def outputs_to_pose(outputs: np.ndarray, config: OutputConfig,
     if not np.all(np.isfinite(o)):
         raise PoseOutOfWorkspaceError(f"network output holds NaN or inf: {o.tolist()}")
     o = np.clip(o, 0.0, 1.0)
-    if box_origin_xy is None:
+    if origin_xy is None:
         x = config.x_range[0] + o[0] * (config.x_range[1] - config.x_range[0])
         y = config.y_range[0] + o[1] * (config.y_range[1] - config.y_range[0])
     else:
-        x = box_origin_xy[0] + (2.0 * o[0] - 1.0) * config.box_half_extent
-        y = box_origin_xy[1] + (2.0 * o[1] - 1.0) * config.box_half_extent
+        x = origin_xy[0] + (2.0 * o[0] - 1.0) * config.box_half_extent
+        y = origin_xy[1] + (2.0 * o[1] - 1.0) * config.box_half_extent
     z = config.z_range[0] + o[2] * (config.z_range[1] - config.z_range[0])
     axis = 2.0 * o[3:6] - 1.0
     angle = math.pi * o[6]

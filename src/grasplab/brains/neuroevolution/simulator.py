@@ -60,21 +60,41 @@ def observe(world: World, camera: RGBDCamera, target_id: int, click_seed: int,
         click = (round(centre_px[0]), round(centre_px[1]))
         extent = (0, 0, -1, -1)
     box = bounding_box(centre_px, (K.width, K.height), inputs.box_size)
+    table_z = world.scene.table.height
+    if inputs.bounding_box:
+        origin = _table_point(frame, box[0] + (box[2] - 1) / 2.0, box[1] + (box[3] - 1) / 2.0, table_z)
+    else:
+        origin = _clicked_point(frame, click, table_z)
     return SceneObservation(depth=frame.depth.copy(), click=click, target_extent=extent,
                             target_centre_px=(float(centre_px[0]), float(centre_px[1])),
-                            box=box, box_origin_xy=_table_point(frame, box, world.scene.table.height))
+                            box=box, origin_xy=origin)
 
 
-def _table_point(frame: RGBDFrame, box: tuple[int, int, int, int], table_z: float) -> tuple[float, float]:
-    """Where the ray through the box centre meets the table top: the box's Δx, Δy."""
+def _ray(frame: RGBDFrame, u: float, v: float) -> tuple[np.ndarray, np.ndarray]:
+    """Origin and direction (world) of pixel (u, v)'s ray, the direction scaled to unit depth."""
     K = frame.intrinsics
-    u, v = box[0] + (box[2] - 1) / 2.0, box[1] + (box[3] - 1) / 2.0
     ray_cam = np.array([(u - K.cx) / K.fx, -(v - K.cy) / K.fy, -1.0])  # optical → MuJoCo camera frame
     T = frame.world_T_camera
-    origin, direction = T[:3, 3], T[:3, :3] @ ray_cam
+    return T[:3, 3], T[:3, :3] @ ray_cam
+
+
+def _table_point(frame: RGBDFrame, u: float, v: float, table_z: float) -> tuple[float, float]:
+    """Where pixel (u, v)'s ray meets the table top (for the box centre: Δx, Δy)."""
+    origin, direction = _ray(frame, u, v)
     if direction[2] >= -1e-9:  # a ray that never comes down to the table: the camera's own xy
         return float(origin[0]), float(origin[1])
     p = origin + (table_z - origin[2]) / direction[2] * direction
+    return float(p[0]), float(p[1])
+
+
+def _clicked_point(frame: RGBDFrame, click: tuple[int, int], table_z: float) -> tuple[float, float]:
+    """The clicked pixel back-projected with its depth (the table point where it has none)."""
+    u, v = click
+    z = float(frame.depth[v, u])
+    if not z > 0:
+        return _table_point(frame, u, v, table_z)
+    origin, direction = _ray(frame, u, v)
+    p = origin + z * direction  # depth is along the optical axis: unit-depth ray × z
     return float(p[0]), float(p[1])
 
 
