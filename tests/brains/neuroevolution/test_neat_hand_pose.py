@@ -58,7 +58,7 @@ def test_pitch_stop_is_refused_or_clamped(meka):
     with pytest.raises(PoseOutOfWorkspaceError, match="pitch"):
         kin.joints(pose)
     q = kin.joints(pose, clamp_orientation=True)
-    assert abs(q[4]) == pytest.approx(1.5)
+    assert abs(q[4]) == pytest.approx(1.5 - math.radians(1.0))  # 1° inside: clear of the Monitor's 0.5° stop
 
 
 def test_bad_poses_raise_clear_errors(meka):

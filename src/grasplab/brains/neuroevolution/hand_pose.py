@@ -23,6 +23,11 @@ from grasplab.errors import PoseOutOfWorkspaceError
 from grasplab.geometry import axis_angle_to_quat, quat_to_axis_angle, quat_to_mat
 from grasplab.world.robots import RobotHandle
 
+# A clamped pitch stays this far inside the hinge's stop: the trial Monitor's safety
+# stop fires 0.5° from a joint limit, so a pose clamped onto the stop itself was
+# trained on but failed every test as "joint pitch at its limit".
+PITCH_CLAMP_MARGIN = math.radians(1.0)
+
 
 @dataclass(frozen=True)
 class HandPose:
@@ -98,16 +103,17 @@ class CarrierKinematics:
 
         A position outside the slides' range raises PoseOutOfWorkspaceError. The pitch
         hinge stops at ±1.5 rad (86°); an orientation beyond it raises, or with
-        `clamp_orientation` is turned onto the stop (at most 4.1° away).
+        `clamp_orientation` is turned to 1° inside the stop (at most 5.1° away; also any
+        pitch within that last degree).
         """
         yaw, pitch, roll = _euler_zyx(pose.rotation @ self.R_tcp0.T)
         lo, hi = self.limits[4]
-        if not lo <= pitch <= hi:
-            if not clamp_orientation:
-                raise PoseOutOfWorkspaceError(
-                    f"hand orientation needs carrier pitch {math.degrees(pitch):.1f}°, "
-                    f"beyond the hinge's ±{math.degrees(hi):.1f}°")
-            pitch = float(np.clip(pitch, lo, hi))
+        if not clamp_orientation and not lo <= pitch <= hi:
+            raise PoseOutOfWorkspaceError(
+                f"hand orientation needs carrier pitch {math.degrees(pitch):.1f}°, "
+                f"beyond the hinge's ±{math.degrees(hi):.1f}°")
+        if clamp_orientation:
+            pitch = float(np.clip(pitch, lo + PITCH_CLAMP_MARGIN, hi - PITCH_CLAMP_MARGIN))
         R_carrier = _rot_zyx(yaw, pitch, roll)
         xyz = pose.position - self.base - R_carrier @ self.base_p_tcp0
         for axis, value, (lo, hi) in zip("xyz", xyz, self.limits[:3]):
