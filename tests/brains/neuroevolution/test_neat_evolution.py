@@ -104,6 +104,9 @@ def test_corrupt_foreign_and_mismatched_checkpoints_are_refused(tmp_path, evalua
     (d / "checkpoint.pkl").write_bytes(pickle.dumps({"something": "else"}))
     with pytest.raises(CheckpointError, match="not a grasplab NEAT checkpoint"):
         read_checkpoint(d / "checkpoint.pkl")
+    (d / "checkpoint.pkl").write_bytes(pickle.dumps({"format": "grasplab-neat-checkpoint", "version": 1}))
+    with pytest.raises(CheckpointError, match="version-1"):  # fitness with the closed hand's θ
+        read_checkpoint(d / "checkpoint.pkl")
     (d / "checkpoint.pkl").unlink()
     Evolution(SMALL, d, evaluator).run(1)
     other = EvolutionConfig(**{**SMALL.__dict__, "seed": 99})

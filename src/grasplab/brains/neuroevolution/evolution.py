@@ -576,6 +576,9 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
         raise CheckpointError(f"{path} is corrupt or not a checkpoint: {type(error).__name__}: {error}") from error
     if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
         raise CheckpointError(f"{path} is not a grasplab NEAT checkpoint")
+    if state.get("version") == 1:
+        raise CheckpointError(f"{path} is a version-1 checkpoint: its fitness took eq. 15's angles from the "
+                              f"closed hand, so it cannot be continued; start a new run directory")
     if state.get("version") != CHECKPOINT_VERSION:
         raise CheckpointError(f"{path}: checkpoint version {state.get('version')}, need {CHECKPOINT_VERSION}")
     return state
