@@ -30,7 +30,7 @@ class InputConfig:
     box_size: tuple[int, int] = (160, 120)  # px; §5.1.3: "all the computed bounding boxes have the same size"
     depth_range: tuple[float, float] = (0.8, 2.0)  # m mapped to [0, 1]; no return = 1 (far)
     # Without a box: X, Y relative to the clicked point (its depth pixel back-projected),
-    # as the box's are relative to the box (§5.1.3). Paper 002 §6.6 on the real robot:
+    # as the box's are relative to the box (§5.1.3). Paper 002 §6.6.3 on the real robot:
     # "The depth data at that point is used to calculate the approximate position of the
     # object to be grasped." False: X, Y span the whole workspace.
     click_origin: bool = False
