@@ -68,7 +68,7 @@ def generation_jobs(config: EvolutionConfig, evaluator: SerialEvaluator) -> list
     jobs = []
     for genome in pop.population.values():
         net = GraspNetwork.from_genome(genome, cfg, config.inputs, config.outputs)
-        jobs += [(i, net.pose(x, o.box_origin_xy).as_vector()) for i, (x, o) in enumerate(zip(xs, obs))]
+        jobs += [(i, net.pose(x, o.origin_xy).as_vector()) for i, (x, o) in enumerate(zip(xs, obs))]
     return jobs
 
 
