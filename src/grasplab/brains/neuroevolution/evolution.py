@@ -51,7 +51,8 @@ from grasplab.errors import CheckpointError, NeatConfigError, PoseOutOfWorkspace
 
 CHECKPOINT_FORMAT = "grasplab-neat-checkpoint"
 # 2: eq. 15's angles are measured on the open hand from the palm centre (version 1
-# measured them after closing from the TCP, so its fitness values mean something else).
+# measured them after closing from the TCP, so its fitness values mean something else),
+# and a clamped carrier pitch stays 1° inside the stop.
 CHECKPOINT_VERSION = 2
 
 
