@@ -30,6 +30,7 @@ from grasplab.brains.neuroevolution.training_scene import (
     shuffle,
 )
 from grasplab.errors import NeatConfigError, SimulationDivergedError
+from grasplab.perception.pointcloud import depth_to_world_cloud
 from grasplab.world.cameras import RGBDCamera, RGBDFrame
 from grasplab.world.sim import World
 
@@ -70,17 +71,12 @@ def observe(world: World, camera: RGBDCamera, target_id: int, click_seed: int,
                             box=box, origin_xy=origin)
 
 
-def _ray(frame: RGBDFrame, u: float, v: float) -> tuple[np.ndarray, np.ndarray]:
-    """Origin and direction (world) of pixel (u, v)'s ray, the direction scaled to unit depth."""
+def _table_point(frame: RGBDFrame, u: float, v: float, table_z: float) -> tuple[float, float]:
+    """Where pixel (u, v)'s ray meets the table top (for the box centre: Δx, Δy)."""
     K = frame.intrinsics
     ray_cam = np.array([(u - K.cx) / K.fx, -(v - K.cy) / K.fy, -1.0])  # optical → MuJoCo camera frame
     T = frame.world_T_camera
-    return T[:3, 3], T[:3, :3] @ ray_cam
-
-
-def _table_point(frame: RGBDFrame, u: float, v: float, table_z: float) -> tuple[float, float]:
-    """Where pixel (u, v)'s ray meets the table top (for the box centre: Δx, Δy)."""
-    origin, direction = _ray(frame, u, v)
+    origin, direction = T[:3, 3], T[:3, :3] @ ray_cam
     if direction[2] >= -1e-9:  # a ray that never comes down to the table: the camera's own xy
         return float(origin[0]), float(origin[1])
     p = origin + (table_z - origin[2]) / direction[2] * direction
@@ -90,12 +86,12 @@ def _table_point(frame: RGBDFrame, u: float, v: float, table_z: float) -> tuple[
 def _clicked_point(frame: RGBDFrame, click: tuple[int, int], table_z: float) -> tuple[float, float]:
     """The clicked pixel back-projected with its depth (the table point where it has none)."""
     u, v = click
-    z = float(frame.depth[v, u])
-    if not z > 0:
+    pixel = np.zeros(frame.depth.shape, dtype=bool)
+    pixel[v, u] = True
+    cloud = depth_to_world_cloud(frame.depth, frame.intrinsics, frame.world_T_camera, mask=pixel)
+    if len(cloud.points) == 0:
         return _table_point(frame, u, v, table_z)
-    origin, direction = _ray(frame, u, v)
-    p = origin + z * direction  # depth is along the optical axis: unit-depth ray × z
-    return float(p[0]), float(p[1])
+    return float(cloud.points[0, 0]), float(cloud.points[0, 1])
 
 
 class GraspSimulator:
