@@ -7,7 +7,7 @@ from grasplab.errors import ConfigError, UnknownObjectError
 from grasplab.experiments.registry import get_experiment
 from grasplab.experiments.runner import run_experiment
 from grasplab.realtime.plots import write_study_plots
-from grasplab.realtime.training_effort import object_seed
+from grasplab.realtime.training_effort import REDUCED, object_seed
 
 
 def test_rt_training_effort_lists_one_trial_per_object_with_stable_seeds(monkeypatch):
@@ -49,7 +49,7 @@ def test_rt_training_effort_reduced_run_writes_ladder_curves_and_plot(tmp_path, 
     ladder = load_ladder(tmp_path / "ladders" / "neat-cylinder-bbox")
     assert ladder.complete and [r["name"] for r in rows] == [e.name for e in ladder.entries]
     assert len(rows) >= 2 and rows[0]["generation"] == 0
-    assert all(r["tests"] == 3 and 0 <= r["success_rate"] <= 1 for r in rows)
+    assert all(r["tests"] == REDUCED["tests_per_entry"] and 0 <= r["success_rate"] <= 1 for r in rows)
     assert [r["training_s"] for r in rows] == sorted(r["training_s"] for r in rows)
     history = trial.metrics["history"]
     assert len(history["elapsed_s"]) == trial.metrics["generations"] == rows[-1]["generation"] + 1

@@ -61,8 +61,10 @@ from grasplab.tasks.result import FailureKind, TrialResult
 # §7.2 trains for ~10⁵ s on 36 threads; here one process trains for minutes.
 FULL = {"training_s": 480.0, "population": 150, "trials_per_network": 5, "snapshot_every_s": 60.0,
         "tests_per_entry": 60}
-REDUCED = {"training_s": 6.0, "population": 10, "trials_per_network": 2, "snapshot_every_s": 2.0,
-           "tests_per_entry": 3}
+# The reduced size is CI's: three ladder entries (generation 0 and two windows), two test
+# grasps each; it checks the study's machinery, not its curve.
+REDUCED = {"training_s": 6.0, "population": 10, "trials_per_network": 2, "snapshot_every_s": 3.0,
+           "tests_per_entry": 2}
 _INTEGER_SIZES = ("population", "trials_per_network", "tests_per_entry")
 
 
