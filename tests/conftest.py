@@ -102,6 +102,17 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
         if item.get_closest_marker("xdist_group") is None and path not in _ONE_GROUP_PER_TEST:
             item.add_marker(pytest.mark.xdist_group(_SHARED_GROUPS.get(path, path)))
     items.sort(key=cost_rank)  # stable: a file's tests keep their order
+    users = [item.nodeid for item in items if "ray_cluster" in item.fixturenames]
+    _RAY.last_user = users[-1] if users else None
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_teardown(item: pytest.Item, nextitem: pytest.Item | None) -> object:
+    """Stop the Ray cluster after the last test that uses it (its module fixtures torn
+    down first): idle, its eleven processes take ~5 % of a core for the rest of the session."""
+    yield
+    if item.nodeid == _RAY.last_user:
+        _RAY.stop()
 
 
 def _free_port() -> int:
@@ -110,46 +121,74 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture(scope="session")
-def ray_cluster():
+class _RayCluster:
     """`ray start --head` plus a second node joining it, both on 127.0.0.1, 1 CPU each."""
-    if not RAY.exists():
-        pytest.fail(f"ray CLI not found next to {sys.executable}")
-    port = _free_port()
-    # A short folder: Ray's sockets live under it and AF_UNIX paths stop at 107 bytes,
-    # which pytest's per-worker temp paths (…/popen-gw1/ray0/session_…/sockets/…) exceed.
-    temp = Path(tempfile.mkdtemp(prefix="ray", dir="/tmp"))
-    # Loopback-only test cluster: no token auth (Ray 2.60 turns it on when a local token
-    # file exists, and a node joining without the token is refused).
-    settings = {"RAY_USAGE_STATS_ENABLED": "0", "RAY_DISABLE_DOCKER_CPU_WARNING": "1", "RAY_AUTH_MODE": "disabled"}
-    saved = {k: os.environ.get(k) for k in settings}
-    os.environ.update(settings)  # the driver's ray.init reads them too
-    env = dict(os.environ)
-    store = str(80 * 1024 * 1024)
-    head = [str(RAY), "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=1",
-            f"--object-store-memory={store}", "--include-dashboard=false", "--disable-usage-stats",
-            f"--temp-dir={temp}"]
-    worker = [str(RAY), "start", f"--address=127.0.0.1:{port}", "--node-ip-address=127.0.0.1", "--num-cpus=1",
-              f"--object-store-memory={store}"]
-    try:
+
+    def __init__(self) -> None:
+        self.address: str | None = None
+        self.last_user: str | None = None  # node id of the last collected test that needs it
+        self._temp: Path | None = None
+        self._saved: dict[str, str | None] = {}
+
+    def start(self) -> str:
+        if self.address is not None:
+            return self.address
+        if not RAY.exists():
+            pytest.fail(f"ray CLI not found next to {sys.executable}")
+        port = _free_port()
+        # A short folder: Ray's sockets live under it and AF_UNIX paths stop at 107 bytes,
+        # which pytest's per-worker temp paths (…/popen-gw1/ray0/session_…/sockets/…) exceed.
+        self._temp = Path(tempfile.mkdtemp(prefix="ray", dir="/tmp"))
+        # Loopback-only test cluster: no token auth (Ray 2.60 turns it on when a local token
+        # file exists, and a node joining without the token is refused).
+        settings = {"RAY_USAGE_STATS_ENABLED": "0", "RAY_DISABLE_DOCKER_CPU_WARNING": "1", "RAY_AUTH_MODE": "disabled"}
+        self._saved = {k: os.environ.get(k) for k in settings}
+        os.environ.update(settings)  # the driver's ray.init reads them too
+        store = str(80 * 1024 * 1024)
+        head = [str(RAY), "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=1",
+                f"--object-store-memory={store}", "--include-dashboard=false", "--disable-usage-stats",
+                f"--temp-dir={self._temp}"]
+        worker = [str(RAY), "start", f"--address=127.0.0.1:{port}", "--node-ip-address=127.0.0.1", "--num-cpus=1",
+                  f"--object-store-memory={store}"]
+        self.address = f"127.0.0.1:{port}"  # set first: stop() cleans up a half-started cluster
         for command in (head, worker):
-            started = subprocess.run(command, env=env, timeout=120, capture_output=True, text=True)
+            started = subprocess.run(command, env=dict(os.environ), timeout=120, capture_output=True, text=True)
             if started.returncode != 0:  # say why: Ray's own message is on its stderr
+                self.stop()
                 pytest.fail(f"{' '.join(command[1:3])} failed ({started.returncode}):\n"
                             f"{started.stderr[-3000:]}{started.stdout[-2000:]}")
-        yield f"127.0.0.1:{port}"
-    finally:
+        return self.address
+
+    def stop(self) -> None:
+        """Safe to call twice; the session's end calls it if no test did."""
+        if self.address is None:
+            return
         import ray
 
         if ray.is_initialized():
             ray.shutdown()
-        subprocess.run([str(RAY), "stop", "--force"], env=env, timeout=120, capture_output=True, check=False)
-        shutil.rmtree(temp, ignore_errors=True)
-        for k, v in saved.items():
+        subprocess.run([str(RAY), "stop", "--force"], env=dict(os.environ), timeout=120, capture_output=True,
+                       check=False)
+        if self._temp is not None:
+            shutil.rmtree(self._temp, ignore_errors=True)
+        for k, v in self._saved.items():
             if v is None:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+        self.address, self._temp, self._saved = None, None, {}
+
+
+_RAY = _RayCluster()
+
+
+@pytest.fixture(scope="session")
+def ray_cluster():
+    """The address of a two-node Ray cluster on loopback (see `_RayCluster`)."""
+    try:
+        yield _RAY.start()
+    finally:
+        _RAY.stop()
 
 
 class GroundTruthRead(AssertionError):
