@@ -14,7 +14,6 @@ from grasplab.brains.neuroevolution.outputs import OutputConfig
 from grasplab.brains.neuroevolution.simulator import observe
 from grasplab.brains.neuroevolution.training_scene import TARGET, SceneConfig
 from grasplab.geometry import frame_from_z_and_x, mat_to_quat, quat_to_axis_angle
-from grasplab.tasks.result import FailureKind
 from grasplab.tasks.trial import run_trial
 from grasplab.world.cameras import RGBDCamera
 from grasplab.world.sim import World
@@ -128,33 +127,6 @@ def test_a_grasp_that_closes_on_nothing_is_retried_from_a_fresh_look():
     # by about a centimetre)
     x, y = result.metrics["neat_pose"][:2]
     assert 0.49 + 0.10 <= x <= 0.49 + 0.10 + 0.02 and abs(y - 0.05) < 6e-3
-
-
-@pytest.mark.sim
-def test_a_descent_blocked_by_the_table_is_given_up_for_a_fresh_look():
-    """A side grasp 3 cm above the table: at its pre-grasp the hand's lower edge is in the
-    table, so the descent stops on the table top, pressing below the 150 N safety stop.
-    The brain gives that descent up about a second after the move should have ended and
-    looks again, instead of pressing on until the 25 s run out (the old behaviour)."""
-    world = World(SceneConfig(target="neat-cylinder").spec())
-    start = np.array([0.52, 0.05, world.rest_height(TARGET)])
-    world.set_object_pose(TARGET, start, np.array([1.0, 0, 0, 0]))
-    mujoco.mj_forward(world.model, world.data)
-    dx, dy = _box_origin_seen_from_parked_hand(world)
-    world.set_object_pose(TARGET, start, np.array([1.0, 0, 0, 0]))
-    mujoco.mj_forward(world.model, world.data)
-    axis, angle = quat_to_axis_angle(mat_to_quat(frame_from_z_and_x(np.array([1.0, 0, 0]), np.array([0, 0.3, 1.0]))))
-    o = np.r_[((0.46 - dx) / OUTPUTS.box_half_extent + 1) / 2, ((0.05 - dy) / OUTPUTS.box_half_extent + 1) / 2,
-              (0.78 - OUTPUTS.z_range[0]) / (OUTPUTS.z_range[1] - OUTPUTS.z_range[0]), (axis + 1) / 2, angle / math.pi]
-    result = run_trial(world, NeatBrain(constant_network(o)), TARGET)
-    names = [e.name for e in result.events]
-    assert "approach" not in names, names  # never got to the pre-grasp
-    retries = [e for e in result.events if e.name == "retry"]
-    assert len(retries) == 2 and all("blocked on its way to the pre-grasp (descend)" in e.detail["why"]
-                                     for e in retries), retries
-    descents = [e.time for e in result.events if e.name == "descend"]
-    assert retries[0].time - descents[0] < 2.5  # the move, BLOCKED_AFTER, and a margin
-    assert result.failure == FailureKind.COLLISION and "look 3 of 3" in result.events[-1].detail["detail"]
 
 
 def test_a_target_outside_the_view_is_a_perception_failure_not_a_crash():

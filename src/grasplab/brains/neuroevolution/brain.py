@@ -26,9 +26,8 @@ where it is and it closes there. The descent to the pre-grasp is not: the carrie
 servo (kv = 300 N s/m) meets an obstacle at descent speed with ~kv·v at once, past any
 threshold a 50 Hz brain could react to, so a guard there only abandons grasps that
 push a neighbour aside and still succeed. A descent (or turn) that something blocks
-outright -- the arm no nearer its goal for a second after the move should have ended -- is
-given up for a fresh look, instead of pressing on until the protocol's 25 s run out;
-one that slides a neighbour aside, still coming nearer, goes on.
+outright -- the arm still off its goal a second after the move should have ended -- is
+given up for a fresh look, instead of pressing on until the protocol's 25 s run out.
 """
 
 from __future__ import annotations
@@ -58,11 +57,9 @@ MAX_ATTEMPTS = 3  # looks per trial: a first grasp and two retries fit the 25 s 
 # motion reads < 3 N; chosen well below the 150 N safety stop.
 GUARD_FORCE = 30.0
 LOST_AFTER = 0.2  # s without the holding condition during the lift: the object is gone
-# A move that has ended but whose arm came no nearer its goal by PROGRESS (m or rad, the
-# carrier's joints) for BLOCKED_AFTER s is blocked. A free move settles within ~0.1 s of
-# its end; a hand that slides a light object aside on its way down keeps making progress.
+# s past a move's planned end with the arm still off its goal: something stops the hand.
+# A free move settles within ~0.1 s of its end.
 BLOCKED_AFTER = 1.0
-PROGRESS = 0.002
 
 
 class Phase(str, Enum):
@@ -98,11 +95,9 @@ class NeatBrain:
         self.lost_since: float | None = None
         self.park_q: np.ndarray | None = None
         self.rising = False  # a retry's rise before it moves back above the start
-        self.nearest: tuple[float, float] | None = None  # (closest to the move's goal, when)
 
     def _enter(self, ctx: TrialContext, phase: Phase, **detail: object) -> None:
         self.phase, self.phase_time = phase, ctx.time
-        self.nearest = None
         ctx.event(phase.value, **detail)
 
     def _joints(self, pose: HandPose, back: float, up: float = 0.0) -> np.ndarray:
@@ -129,17 +124,12 @@ class NeatBrain:
         return max(float(np.max(forces, initial=0.0)), palm)
 
     def _blocked(self, ctx: TrialContext) -> bool:
-        """The arm's move has ended and the arm has come no nearer its goal for
-        BLOCKED_AFTER s (its joints are its own sense: no contact sensor covers the hand's
-        back or sides)."""
+        """The arm's move ended BLOCKED_AFTER ago and the arm is still off its goal (its
+        joints are its own sense: no contact sensor covers the hand's back or sides)."""
         d = ctx.world.data
         trajectory = ctx.arm.trajectory
-        if trajectory is None or not trajectory.done(d.time) or ctx.arm.settled(d):
-            return False
-        off = float(np.max(np.abs(ctx.world.robot.arm_qpos(d) - trajectory.q_goal)))
-        if self.nearest is None or off < self.nearest[0] - PROGRESS:
-            self.nearest = (off, d.time)
-        return d.time - self.nearest[1] > BLOCKED_AFTER
+        return (trajectory is not None and d.time > trajectory.t_start + trajectory.duration + BLOCKED_AFTER
+                and not ctx.arm.settled(d))
 
     def _park(self, ctx: TrialContext) -> None:
         """Rise out of the camera's view (the first look, and every retry's)."""
