@@ -25,9 +25,7 @@ first contact): a finger or the palm pressing harder than GUARD_FORCE stops the 
 where it is and it closes there. The descent to the pre-grasp is not: the carrier's
 servo (kv = 300 N s/m) meets an obstacle at descent speed with ~kv·v at once, past any
 threshold a 50 Hz brain could react to, so a guard there only abandons grasps that
-push a neighbour aside and still succeed. A descent (or turn) that something blocks
-outright -- the arm still off its goal a second after the move should have ended -- is
-given up for a fresh look, instead of pressing on until the protocol's 25 s run out.
+push a neighbour aside and still succeed.
 """
 
 from __future__ import annotations
@@ -57,9 +55,6 @@ MAX_ATTEMPTS = 3  # looks per trial: a first grasp and two retries fit the 25 s 
 # motion reads < 3 N; chosen well below the 150 N safety stop.
 GUARD_FORCE = 30.0
 LOST_AFTER = 0.2  # s without the holding condition during the lift: the object is gone
-# s past a move's planned end with the arm still off its goal: something stops the hand.
-# A free move settles within ~0.1 s of its end.
-BLOCKED_AFTER = 1.0
 
 
 class Phase(str, Enum):
@@ -123,14 +118,6 @@ class NeatBrain:
         palm = float(d.sensordata[self.palm_adr]) if self.palm_adr is not None else 0.0
         return max(float(np.max(forces, initial=0.0)), palm)
 
-    def _blocked(self, ctx: TrialContext) -> bool:
-        """The arm's move ended BLOCKED_AFTER ago and the arm is still off its goal (its
-        joints are its own sense: no contact sensor covers the hand's back or sides)."""
-        d = ctx.world.data
-        trajectory = ctx.arm.trajectory
-        return (trajectory is not None and d.time > trajectory.t_start + trajectory.duration + BLOCKED_AFTER
-                and not ctx.arm.settled(d))
-
     def _park(self, ctx: TrialContext) -> None:
         """Rise out of the camera's view (the first look, and every retry's)."""
         d = ctx.world.data
@@ -193,9 +180,6 @@ class NeatBrain:
             elif self.phase is Phase.DESCEND and ctx.arm.settled(d):
                 ctx.arm.move_to(d, self.q_grasp, duration=1.0)
                 self._enter(ctx, Phase.APPROACH)
-            elif self.phase in (Phase.TURN, Phase.DESCEND) and self._blocked(ctx):
-                return self._retry(ctx, FailureKind.COLLISION,
-                                   f"the hand was blocked on its way to the pre-grasp ({self.phase.value})")
             elif self.phase is Phase.APPROACH and self._pressed(ctx) > GUARD_FORCE:
                 ctx.arm.move_to(d, ctx.world.robot.arm_qpos(d), duration=0.3)
                 self._close(ctx)  # blocked: close where it stopped
