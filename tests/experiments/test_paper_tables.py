@@ -29,7 +29,7 @@ def test_cells_come_from_their_files_and_a_missing_file_is_not_run(tmp_path: Pat
     _result(tmp_path, "results/honest/dft-plain-paper-test.json",
             [({}, True)] * 46 + [({}, False)] * 4, {"split": "test", "realism": "paper"})
     # one file, two variants: only the box trials fill the box row
-    _result(tmp_path, "results/neat-generalization.json",
+    _result(tmp_path, "results/honest/neat-generalization-box-ideal-paper.json",
             [({"bbox": True}, True)] * 9 + [({"bbox": True}, False)] + [({"bbox": False}, False)] * 10,
             {})
     text = render(tmp_path)

@@ -39,38 +39,37 @@ class Row:
     cells: tuple[Cell | None, Cell | None, Cell | None, Cell | None]
 
 
-def _four(stem: str, grid: str, where: dict[str, Any] | None = None,
-          paper_grid: str | None = None) -> tuple[Cell | None, ...]:
-    """The usual cells: the committed paper-grid file and results/honest/STEM-R-S.json."""
+def _four(stem: str, where: dict[str, Any] | None = None) -> tuple[Cell | None, ...]:
+    """The four cells of a row: results/honest/STEM-REALISM-SPLIT.json. (The paper-grid
+    reproduction files of earlier sessions, results/STEM.json, predate the commit record
+    and MuJoCo 4.1.0; the brains' own documents quote them.)"""
     w = where or {}
-    return (Cell(grid, w), Cell(f"results/honest/{stem}-ideal-test.json", w),
-            Cell(paper_grid or f"results/honest/{stem}-paper-paper.json", w),
-            Cell(f"results/honest/{stem}-paper-test.json", w))
+    cells = (("ideal", "paper"), ("ideal", "test"), ("paper", "paper"), ("paper", "test"))  # as CELLS
+    return tuple(Cell(f"results/honest/{stem}-{realism}-{split}.json", w) for realism, split in cells)
 
 
 TABLES: dict[str, tuple[Row, ...]] = {
     "Paper 000 (neural dynamics, LWR4 + SDH)": (
-        Row("dft-plain", "92 %", _four("dft-plain", "results/dft-plain.json")),
-        Row("dft-shift", "87.5 %", _four("dft-shift", "results/dft-shift.json")),
-        Row("dft-rotate", "83.3 %", _four("dft-rotate", "results/dft-rotate.json")),
+        Row("dft-plain", "92 %", _four("dft-plain")),
+        Row("dft-shift", "87.5 %", _four("dft-shift")),
+        Row("dft-rotate", "83.3 %", _four("dft-rotate")),
     ),
     # Table II gives one rate per object (no total, no table-clearing rate).
     "Paper 001 (demonstrations, UR5e + 2F-85)": (
         *(Row(f"lfd-grasping, {obj}", figure,
-              _four("lfd-grasping", "results/lfd-grasping.json", {"object": obj}))
+              _four("lfd-grasping", {"object": obj}))
           for obj, figure in (("ycb-mug", "92.9 %"), ("ycb-cracker-box", "92.9 %"),
                               ("ycb-bowl", "58.9 %"), ("ycb-bleach-bottle", "42.9 %"))),
         Row("lfd-grasping, all four", "71.9 % (mean of Table II)",
-            _four("lfd-grasping", "results/lfd-grasping.json")),
+            _four("lfd-grasping")),
         Row("lfd-clear-table (tables cleared)", "no figure",
-            _four("lfd-clear-table", "results/lfd-clear-table.json")),
+            _four("lfd-clear-table")),
     ),
     "Paper 002 (neuroevolution, Meka hand)": (
         Row("neat-generalization, box", "81.9 % (Table 1)",
-            _four("neat-generalization-box", "results/neat-generalization.json", {"bbox": True})),
+            _four("neat-generalization-box", {"bbox": True})),
         Row("neat-generalization, no box (click)", "66.4 % (Table 1)",
-            _four("neat-generalization-click", "results/neat-generalization-click.json",
-                  {"bbox": False})),
+            _four("neat-generalization-click", {"bbox": False})),
     ),
 }
 
