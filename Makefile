@@ -12,12 +12,13 @@ setup:
 demo: setup
 	$(BIN)/grasplab demo --out $(OUT)
 
-# Byte-compiled modules are cached under the venv even where the environment says not to
+# Byte-compiled modules are written and reused even where the environment says not to
 # write them (PYTHONDONTWRITEBYTECODE): every test subprocess and worker would otherwise
-# compile grasplab and pytest's plugins again (0.3-1.2 CPU s each).
+# compile grasplab and pytest's plugins again (0.3-1.2 CPU s each). No PYTHONPYCACHEPREFIX:
+# with one, Python ignores the .pyc files pip wrote into site-packages and every package
+# (torch, scipy, ray, ...) is compiled again in a fresh clone (~8 CPU s per cold process).
 test: setup
-	env -u PYTHONDONTWRITEBYTECODE PYTHONPYCACHEPREFIX=$(CURDIR)/$(VENV)/pycache \
-		$(BIN)/python -m pytest -q -n 2 --dist loadgroup
+	env -u PYTHONDONTWRITEBYTECODE $(BIN)/python -m pytest -q -n 2 --dist loadgroup
 
 benchmark: setup
 	$(BIN)/python benchmarks/world.py
