@@ -33,9 +33,6 @@ RAY = Path(sys.executable).with_name("ray")
 
 # Files -> the group they share, for session fixtures too costly to build twice.
 _SHARED_GROUPS = {
-    # mug_models: trains the LfD networks (tests/brains/demonstration/conftest.py)
-    "tests/brains/demonstration/test_lfd_cli.py": "lfd-mug-models",
-    "tests/brains/demonstration/test_lfd_execution.py": "lfd-mug-models",
     # ray_cluster: one Ray cluster per session, and its teardown (`ray stop`) stops every one
     "tests/brains/neuroevolution/test_neat_ray.py": "ray-cluster",
     "tests/experiments/test_ray_backend.py": "ray-cluster",
@@ -60,7 +57,7 @@ _ONE_GROUP_PER_TEST = {
 # ones fill the end, instead of one worker running a long group alone at the end.
 _COSTLIEST_FIRST = (
     "tests/panel/test_browser.py",
-    "lfd-mug-models",
+    "tests/brains/demonstration/test_lfd_cli.py",
     "tests/realtime/test_rt_training_effort.py",  # one ~30 s test: late, it ran alone at the end
     "tests/realtime/test_rt_surface.py",
     "tests/panel/test_demonstration_view.py",

@@ -12,7 +12,8 @@ from pathlib import Path
 import pytest
 
 from grasplab.brains.demonstration.pipeline import Sizes, prepare_object
-from grasplab.brains.demonstration.training import TrainConfig
+from grasplab.brains.demonstration.teaching import weights_digest
+from grasplab.brains.demonstration.training import ObjectModels, TrainConfig, load_models
 
 PG_BIN_ROOT = Path("/usr/lib/postgresql")
 
@@ -60,10 +61,33 @@ def postgres_url():
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+# The reduced-size mug models the execution and experiment tests grasp with: the default
+# (simulated human) demonstrator at seed 0, augmented to 30 trajectory and 300 grasp
+# repeats, at most 120 epochs (patience 15). Training them costs ~16 CPU s (25-40 s of a
+# busy CI worker), so the suite loads the ones this recipe gave, committed beside this
+# file. GRASPLAB_FULL=1 trains them afresh and fails if the weights differ from the
+# committed ones (training changed: they are stale); GRASPLAB_REFRESH_TEST_MODELS=1 trains
+# them and writes them there. test_lfd_pipeline runs that pipeline in CI, at a tiny size.
+MUG_MODELS = Path(__file__).parent / "data" / "mug-models"
+MUG_SIZES = Sizes(trajectory_repeats=30, grasp_repeats=300)
+MUG_TRAINING = TrainConfig(seed=0, max_epochs=120, patience=15)
+
+
+def _train_mug_models(root: Path) -> ObjectModels:
+    return prepare_object("ycb-mug", 0, root, MUG_SIZES, train=MUG_TRAINING).models
+
+
 @pytest.fixture(scope="session")
-def mug_models(tmp_path_factory):
-    """Reduced-size mug models (scripted demonstrations, seed 0), trained once per session."""
+def mug_models(tmp_path_factory) -> tuple[Path, ObjectModels]:
+    """(a model folder holding ycb-mug's models, those models): the recipe above."""
     root = tmp_path_factory.mktemp("lfd-models")
-    prepared = prepare_object("ycb-mug", 0, root, Sizes(trajectory_repeats=30, grasp_repeats=300),
-                              train=TrainConfig(seed=0, max_epochs=120, patience=15))
-    return root, prepared
+    if os.environ.get("GRASPLAB_REFRESH_TEST_MODELS") == "1":
+        _train_mug_models(MUG_MODELS)
+    shutil.copytree(MUG_MODELS / "ycb-mug", root / "ycb-mug")  # a copy: no test can change the committed files
+    models = load_models(root, "ycb-mug")
+    if os.environ.get("GRASPLAB_FULL") == "1":
+        fresh = _train_mug_models(tmp_path_factory.mktemp("lfd-models-fresh"))
+        assert weights_digest(fresh) == weights_digest(models), (
+            f"training no longer gives the committed test models in {MUG_MODELS}: "
+            "rerun with GRASPLAB_REFRESH_TEST_MODELS=1 and commit them")
+    return root, models

@@ -42,9 +42,9 @@ def test_wrist_camera_detects_and_poses(model, yaw):
 
 
 def test_short_execution_grasps_the_mug(mug_models):
-    _root, prepared = mug_models
+    _root, models = mug_models
     w = world_with("ycb-mug", "right2", 60.0)
-    brain = LfdBrain({"ycb-mug": prepared.models}, known=PAPER, seed=0)
+    brain = LfdBrain({"ycb-mug": models}, known=PAPER, seed=0)
     try:
         result = run_trial(w, brain, "target", trial_id="lfd-short")
     finally:
@@ -56,9 +56,9 @@ def test_short_execution_grasps_the_mug(mug_models):
 
 
 def test_object_without_models_is_a_named_failure(mug_models):
-    _, prepared = mug_models
+    _, models = mug_models
     w = world_with("ycb-bowl", "left0", 0.0)
-    brain = LfdBrain({"ycb-mug": prepared.models}, known=PAPER, seed=0)
+    brain = LfdBrain({"ycb-mug": models}, known=PAPER, seed=0)
     try:
         result = run_trial(w, brain, "target")
     finally:
@@ -69,11 +69,11 @@ def test_object_without_models_is_a_named_failure(mug_models):
 
 
 def test_unreachable_predicted_grasp_is_a_named_failure(mug_models, monkeypatch):
-    _, prepared = mug_models
+    _, models = mug_models
     far = np.array([0.0, -1.6, 0.05, 0.0, 1.0, 0.0, 0.0])  # 1.6 m from the base: out of the UR5e's reach
-    monkeypatch.setattr(prepared.models, "predict_grasp", lambda pose: far)
+    monkeypatch.setattr(models, "predict_grasp", lambda pose: far)
     w = world_with("ycb-mug", "left0", 0.0)
-    brain = LfdBrain({"ycb-mug": prepared.models}, known=PAPER, seed=0)
+    brain = LfdBrain({"ycb-mug": models}, known=PAPER, seed=0)
     try:
         result = run_trial(w, brain, "target")
     finally:
@@ -84,9 +84,9 @@ def test_unreachable_predicted_grasp_is_a_named_failure(mug_models, monkeypatch)
 
 def test_clear_table_removes_the_mug(mug_models):
     from grasplab.brains.demonstration.clearing import clear_table
-    _, prepared = mug_models
+    _, models = mug_models
     w = World(table_scene("ur5e-2f85", [ObjectPlacement(name="mug", model="ycb-mug",
                                                         position=TEST_POSITIONS["right1"], yaw_deg=200.0)]))
-    outcome = clear_table(w, LfdBrain({"ycb-mug": prepared.models}, known=PAPER, seed=1))
+    outcome = clear_table(w, LfdBrain({"ycb-mug": models}, known=PAPER, seed=1))
     assert [a.success for a in outcome.attempts] == [True] and outcome.remaining == []
     assert w.object_pose("mug")[0][2] < w.scene.table.height  # in the bin beside the table
