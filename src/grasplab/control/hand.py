@@ -39,7 +39,8 @@ class HandController:
         if speed is None:
             data.ctrl[ids] = ctrl - min(1.0, self.alpha * dt) * (ctrl - self.target)
         else:  # a gripper that moves at its rated speed (2F-85: 150 mm/s)
-            data.ctrl[ids] = ctrl + np.clip(self.target - ctrl, -speed * dt, speed * dt)
+            step = speed * dt  # np.clip's values without its overhead: this runs every physics step
+            data.ctrl[ids] = ctrl + np.minimum(np.maximum(self.target - ctrl, -step), step)
 
     def at_target(self, data: mujoco.MjData, tol: float = 0.02) -> bool:
         return bool(np.max(np.abs(data.ctrl[self.robot.hand_actuator_ids] - self.target)) < tol)

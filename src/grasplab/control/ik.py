@@ -10,6 +10,8 @@ solve, no QP solver needed (DESIGN.md proposed mink; see docs/world.md for why n
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -25,6 +27,10 @@ GOOD_MARGIN = np.radians(8.0)  # rad: solutions closer than this to a limit are 
 RANDOM_STARTS = 24  # extra seeded random starts when no given start yields a good solution
 STALL_ITERS = 100  # iterations without a 1 % better error after which a solve gives up
 POS_TOL, ROT_TOL, MAX_ITERS = 1e-3, 1e-2, 400  # m, rad, iterations: a full solve's defaults
+
+
+def _length(v: np.ndarray) -> float:
+    return math.sqrt(float(v.dot(v)))
 
 
 class ArmIK:
@@ -60,8 +66,10 @@ class ArmIK:
                 self.data.site_xmat[self._site].reshape(3, 3).copy())
 
     def jacobian(self, q_arm: np.ndarray) -> np.ndarray:
-        """6×n Jacobian (linear; angular) of the tool site w.r.t. the arm joints."""
-        self.forward(q_arm)
+        """6×n Jacobian (linear; angular) of the tool site w.r.t. the arm joints; the
+        site's pose at `q_arm` is left in `self.data`."""
+        self.data.qpos[self._qadr] = q_arm
+        mujoco.mj_kinematics(self.model, self.data)
         mujoco.mj_comPos(self.model, self.data)
         mujoco.mj_jacSite(self.model, self.data, self._jacp, self._jacr, self._site)
         return np.vstack([self._jacp[:, self._dadr], self._jacr[:, self._dadr]])
@@ -99,11 +107,13 @@ class ArmIK:
             local = np.zeros(3)
             mujoco.mju_subQuat(local, target_q, mat_to_quat(current_R))  # in the TCP frame
             err[3:] = current_R @ local  # the Jacobian's angular rows are in the world frame
-            if np.linalg.norm(err[:3]) < pos_tol and np.linalg.norm(err[3:]) < rot_tol:
+            # The norms are np.linalg.norm's to the bit (sqrt of the dot product) without
+            # its dispatch: a planner runs this loop ~10⁵ times.
+            if _length(err[:3]) < pos_tol and _length(err[3:]) < rot_tol:
                 return q, None
             # A solve stuck against joint limits stops early instead of running out its
             # iterations (planners try many starts, most of them hopeless).
-            size = float(np.linalg.norm(err))
+            size = _length(err)
             if size < 0.99 * best:
                 best, best_at = size, it
             elif it - best_at > STALL_ITERS:
@@ -118,7 +128,7 @@ class ArmIK:
             largest = np.max(np.abs(dq))
             if largest > MAX_STEP:
                 dq *= MAX_STEP / largest
-            q = np.clip(q + dq, self._lower, self._upper)
+            q = np.minimum(np.maximum(q + dq, self._lower), self._upper)  # np.clip, less its overhead
         return q, err
 
     def _limit_push(self, q: np.ndarray) -> np.ndarray:

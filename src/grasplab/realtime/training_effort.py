@@ -62,8 +62,9 @@ from grasplab.tasks.result import FailureKind, TrialResult
 FULL = {"training_s": 480.0, "population": 150, "trials_per_network": 5, "snapshot_every_s": 60.0,
         "tests_per_entry": 60}
 # The reduced size is CI's: three ladder entries (generation 0 and two windows), two test
-# grasps each; it checks the study's machinery, not its curve.
-REDUCED = {"training_s": 6.0, "population": 10, "trials_per_network": 2, "snapshot_every_s": 3.0,
+# grasps each; it checks the study's machinery, not its curve. 3 s of evaluation is ~13
+# generations of 10 genomes here (~4 on a CI worker that shares its core).
+REDUCED = {"training_s": 3.0, "population": 10, "trials_per_network": 2, "snapshot_every_s": 1.5,
            "tests_per_entry": 2}
 _INTEGER_SIZES = ("population", "trials_per_network", "tests_per_entry")
 
