@@ -52,15 +52,21 @@ class TableMaps:
     robot_points: np.ndarray  # (m, 3) world points of the robot's own pixels (self-filtered out)
 
 
-def rgb_to_hue_saturation(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """HSV hue (0..1) and saturation (0..1) of uint8 or 0..1 RGB rows."""
+def rgb_to_hue_saturation(rgb: np.ndarray, from_bytes: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """HSV hue (0..1) and saturation (0..1) of uint8 or 0..1 RGB rows. `from_bytes`: whether
+    the values are 0..255; by default, whether any exceeds 1 (a caller converting part of a
+    frame decides it from the whole frame)."""
     c = np.asarray(rgb, dtype=np.float32)
-    if c.max(initial=0.0) > 1.0:
+    if from_bytes is None:
+        from_bytes = bool(c.max(initial=0.0) > 1.0)
+    if from_bytes:
         c = c / 255.0
-    mx, mn = c.max(axis=-1), c.min(axis=-1)
+    r, g, b = c[..., 0], c[..., 1], c[..., 2]
+    # Channel max and min element-wise: the same values as a reduction over the last
+    # axis of length 3, several times faster.
+    mx, mn = np.maximum(np.maximum(r, g), b), np.minimum(np.minimum(r, g), b)
     delta = mx - mn
     sat = np.where(mx > 1e-6, delta / np.maximum(mx, 1e-6), 0.0)
-    r, g, b = c[..., 0], c[..., 1], c[..., 2]
     safe = np.maximum(delta, 1e-6)
     hue = np.where(mx == r, ((g - b) / safe) % 6.0,
                    np.where(mx == g, (b - r) / safe + 2.0, (r - g) / safe + 4.0)) / 6.0
@@ -108,27 +114,31 @@ class TablePerception:
         points = cloud.points
         plane = fit_table_plane(points, self.rng)
         height = points @ plane[:3] + plane[3]
-        hue, sat = rgb_to_hue_saturation(cloud.colors)
         g = self.grid
         # Project on the plane; for a near-level table this is (to < 1 mm) world xy.
         foot = points - height[:, None] * plane[:3]
         ix, iy, inside = g.cells(foot)
         keep = inside & (height > -RANSAC_DISTANCE)
-        order = np.argsort(height[keep], kind="stable")  # ascending: the top point is written last
+        # Colour only for the points on the grid (about a sixth of the view).
+        colors = cloud.colors
+        hue, sat = rgb_to_hue_saturation(colors[keep], from_bytes=bool(colors.max(initial=0) > 1))
+        kept_height = height[keep]
+        order = np.argsort(kept_height, kind="stable")  # ascending: the top point is written last
         flat = (ix[keep] * g.ny + iy[keep])[order]
         h_map = np.zeros(g.nx * g.ny, np.float32)
         s_map = np.zeros(g.nx * g.ny, np.float32)
         u_map = np.zeros(g.nx * g.ny, np.float32)
         seen = np.zeros(g.nx * g.ny, bool)
-        h_map[flat] = np.maximum(height[keep][order], 0.0)
-        s_map[flat] = sat[keep][order]
-        u_map[flat] = hue[keep][order]
+        h_map[flat] = np.maximum(kept_height[order], 0.0)
+        s_map[flat] = sat[order]
+        u_map[flat] = hue[order]
         seen[flat] = True
         above = keep & (height > RANSAC_DISTANCE)
+        above_kept = kept_height > RANSAC_DISTANCE  # `above` among the kept points
         shape = (g.nx, g.ny)
         return TableMaps(h_map.reshape(shape), s_map.reshape(shape), u_map.reshape(shape),
                          seen.reshape(shape), plane, foot[above], height[above].astype(np.float32),
-                         sat[above], hue[above], robot_points)
+                         sat[above_kept], hue[above_kept], robot_points)
 
 
 def top_patch(maps: TableMaps, center_xy: np.ndarray, size: int, cue_hue: float | None,
