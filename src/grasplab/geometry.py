@@ -13,16 +13,17 @@ import numpy as np
 from grasplab.errors import InvalidValueError
 
 
-def _norm(q: np.ndarray) -> float:
+def vector_norm(q: np.ndarray) -> float:
     """np.linalg.norm(q) to the bit (it is sqrt of the flat dot product), without its ~3 µs
-    of dispatch: quaternions are normalised several times per control tick."""
+    of dispatch: quaternions are normalised several times per control tick, and IK takes
+    three norms per iteration."""
     return math.sqrt(float(np.vdot(q, q)))
 
 
 def normalize_quat(q: np.ndarray) -> np.ndarray:
     """Unit quaternion with w >= 0 (the stored, sign-normalised form)."""
     q = np.asarray(q, dtype=float)
-    n = _norm(q)
+    n = vector_norm(q)
     if not np.isfinite(n) or n < 1e-12:
         raise InvalidValueError(f"quaternion {q.tolist()} has no direction")
     q = q / n
@@ -32,7 +33,7 @@ def normalize_quat(q: np.ndarray) -> np.ndarray:
 def quat_to_mat(q: np.ndarray) -> np.ndarray:
     m = np.empty(9)
     q = np.asarray(q, dtype=float)
-    mujoco.mju_quat2Mat(m, q / _norm(q))
+    mujoco.mju_quat2Mat(m, q / vector_norm(q))
     return m.reshape(3, 3)
 
 

@@ -10,13 +10,11 @@ solve, no QP solver needed (DESIGN.md proposed mink; see docs/world.md for why n
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 
 from grasplab.errors import InvalidValueError, UnreachableTargetError
-from grasplab.geometry import mat_to_quat, yaw_quat
+from grasplab.geometry import mat_to_quat, vector_norm, yaw_quat
 from grasplab.world.robots import RobotModel
 
 MAX_STEP = 0.15  # rad: largest joint change per iteration (keeps the linearisation valid)
@@ -27,10 +25,6 @@ GOOD_MARGIN = np.radians(8.0)  # rad: solutions closer than this to a limit are 
 RANDOM_STARTS = 24  # extra seeded random starts when no given start yields a good solution
 STALL_ITERS = 100  # iterations without a 1 % better error after which a solve gives up
 POS_TOL, ROT_TOL, MAX_ITERS = 1e-3, 1e-2, 400  # m, rad, iterations: a full solve's defaults
-
-
-def _length(v: np.ndarray) -> float:
-    return math.sqrt(float(v.dot(v)))
 
 
 class ArmIK:
@@ -107,13 +101,13 @@ class ArmIK:
             local = np.zeros(3)
             mujoco.mju_subQuat(local, target_q, mat_to_quat(current_R))  # in the TCP frame
             err[3:] = current_R @ local  # the Jacobian's angular rows are in the world frame
-            # The norms are np.linalg.norm's to the bit (sqrt of the dot product) without
-            # its dispatch: a planner runs this loop ~10⁵ times.
-            if _length(err[:3]) < pos_tol and _length(err[3:]) < rot_tol:
+            # vector_norm: np.linalg.norm's values without its dispatch (a planner runs
+            # this loop ~10⁵ times).
+            if vector_norm(err[:3]) < pos_tol and vector_norm(err[3:]) < rot_tol:
                 return q, None
             # A solve stuck against joint limits stops early instead of running out its
             # iterations (planners try many starts, most of them hopeless).
-            size = _length(err)
+            size = vector_norm(err)
             if size < 0.99 * best:
                 best, best_at = size, it
             elif it - best_at > STALL_ITERS:

@@ -25,11 +25,12 @@ def test_models_are_made_once_saved_reused_and_remade_for_another_recipe(tmp_pat
     assert grasp.shape == (7,) and np.all(np.isfinite(grasp))
 
     remade = []
-    monkeypatch.setattr(pipeline, "prepare_object", lambda *a, **k: remade.append((a, k)) or made_again(a))
 
-    def made_again(args):  # the second training itself is what the first call tested
+    def prepare(*args, **kwargs):  # records a retraining; the training itself ran above
+        remade.append((args, kwargs))
         return pipeline.Prepared(made, None, {})  # type: ignore[arg-type]
 
+    monkeypatch.setattr(pipeline, "prepare_object", prepare)
     again = ensure_models(["ycb-mug"], 0, tmp_path, recipe, retrain_mismatched=True)["ycb-mug"]
     assert remade == [] and weights_digest(again) == weights_digest(made)  # a matching cache is loaded
     other = Recipe(Sizes(trajectory_repeats=2, grasp_repeats=12))
